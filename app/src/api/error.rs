@@ -1,0 +1,118 @@
+//! Errors: [`ApiError`] for starting the servers, [`RequestError`] for a refused request
+//! (shown to clients as JSON `{"error": ...}` with the matching HTTP status).
+
+use std::net::SocketAddr;
+
+use axum::http::{HeaderValue, StatusCode, header};
+use axum::response::{IntoResponse, Response};
+use serde_json::json;
+
+/// Why the API servers could not start.
+#[derive(Debug, thiserror::Error)]
+pub enum ApiError {
+    /// A port could not be bound (in use, or no permission).
+    #[error("cannot listen on {addr}: {source}")]
+    Bind {
+        /// The address.
+        addr: SocketAddr,
+        /// The I/O error.
+        source: std::io::Error,
+    },
+    /// The background runtime or its thread could not be made.
+    #[error("cannot start the API runtime: {0}")]
+    Runtime(std::io::Error),
+    /// A token was required but none could be generated.
+    #[error("cannot generate an access token: {0}")]
+    Token(getrandom::Error),
+    /// The configured token is unusable.
+    #[error("invalid token: {0}")]
+    BadToken(&'static str),
+}
+
+/// A refused request: an HTTP status, a message, and for 429 how long to wait.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RequestError {
+    /// HTTP status (also the T.I.T.S. `errorID`).
+    pub status: StatusCode,
+    /// Human-readable reason.
+    pub message: String,
+    /// Seconds until retrying can succeed (rate limits and cooldowns), rounded up to ms.
+    pub retry_after_s: Option<f64>,
+}
+
+impl RequestError {
+    /// An error with `status` and `message`.
+    pub fn new(status: StatusCode, message: impl Into<String>) -> Self {
+        RequestError {
+            status,
+            message: message.into(),
+            retry_after_s: None,
+        }
+    }
+
+    /// 400: malformed JSON or fields.
+    pub fn bad_request(message: impl Into<String>) -> Self {
+        Self::new(StatusCode::BAD_REQUEST, message)
+    }
+
+    /// 404: no such item, trigger or route.
+    pub fn not_found(message: impl Into<String>) -> Self {
+        Self::new(StatusCode::NOT_FOUND, message)
+    }
+
+    /// 429: rate limited or cooling down; retry after `seconds`.
+    pub fn too_many(message: impl Into<String>, seconds: f32) -> Self {
+        RequestError {
+            retry_after_s: Some((f64::from(seconds) * 1000.0).ceil() / 1000.0),
+            ..Self::new(StatusCode::TOO_MANY_REQUESTS, message)
+        }
+    }
+
+    /// The JSON body clients see.
+    pub fn body(&self) -> serde_json::Value {
+        let mut body = json!({ "error": self.message });
+        if let Some(seconds) = self.retry_after_s {
+            body["retry_after_s"] = json!(seconds);
+        }
+        body
+    }
+}
+
+impl std::fmt::Display for RequestError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{}: {}", self.status.as_u16(), self.message)
+    }
+}
+
+impl std::error::Error for RequestError {}
+
+impl IntoResponse for RequestError {
+    fn into_response(self) -> Response {
+        let mut response = (self.status, axum::Json(self.body())).into_response();
+        if let Some(seconds) = self.retry_after_s {
+            let whole = seconds.ceil().max(1.0) as u64;
+            if let Ok(value) = HeaderValue::from_str(&whole.to_string()) {
+                response.headers_mut().insert(header::RETRY_AFTER, value);
+            }
+        }
+        response
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn body_carries_retry_after_for_429_only() {
+        let limited = RequestError::too_many("slow down", 0.25);
+        assert_eq!(limited.body()["retry_after_s"], json!(0.25));
+        assert_eq!(limited.body()["error"], json!("slow down"));
+        assert!(
+            RequestError::not_found("no")
+                .body()
+                .get("retry_after_s")
+                .is_none()
+        );
+    }
+}

@@ -1,0 +1,291 @@
+//! The boundary between the API servers and the runtime: a bounded command channel the
+//! runtime drains each sim step, a state snapshot the runtime publishes, and a broadcast of
+//! hit events. Nothing here blocks: the server never waits for the sim and the sim never
+//! waits for the server.
+
+use std::sync::mpsc::{Receiver, SyncSender, TryRecvError, TrySendError, sync_channel};
+use std::sync::{Arc, PoisonError, RwLock};
+
+use pliant_avatar::HumanoidBone;
+use serde::{Deserialize, Serialize};
+use tokio::sync::broadcast;
+
+use super::catalogue::{GiftItem, SharedCatalogue};
+use super::command::ApiCommand;
+
+/// Commands that may wait for the runtime before the API answers 503 "busy".
+pub const DEFAULT_COMMAND_QUEUE: usize = 1024;
+
+/// The object cap assumed until the runtime publishes its first state.
+pub const DEFAULT_OBJECT_CAP: u32 = 100;
+
+/// Hit events buffered per slow subscriber before it starts missing some.
+const HIT_BUFFER: usize = 256;
+
+/// One avatar as `/api/state` shows it.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct AvatarStatus {
+    /// Avatar name (from its file's meta, or "default").
+    pub name: String,
+    /// Controller: `ONEWAY`, `PD-WEAK`, `PD-STRONG` or `PLIANT`.
+    pub method: String,
+    /// The current stiffness parameter.
+    pub k_stiff: f32,
+}
+
+/// What the runtime publishes for the API to read (`GET /api/state`).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ApiState {
+    /// Gift objects alive in the scene.
+    pub objects: u32,
+    /// Gifts the runtime has received but not spawned yet (the rest of a barrage).
+    pub queued: u32,
+    /// Most gift objects allowed at once; the API never accepts more than fit.
+    pub object_cap: u32,
+    /// Tracking sample to displayed frame, in milliseconds.
+    pub latency_ms: f32,
+    /// The simulated avatars.
+    pub avatars: Vec<AvatarStatus>,
+    /// Fixed physics rate.
+    pub sim_rate_hz: f32,
+}
+
+impl Default for ApiState {
+    fn default() -> Self {
+        ApiState {
+            objects: 0,
+            queued: 0,
+            object_cap: DEFAULT_OBJECT_CAP,
+            latency_ms: 0.0,
+            avatars: Vec::new(),
+            sim_rate_hz: 0.0,
+        }
+    }
+}
+
+/// A gift hit an avatar.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct HitEvent {
+    /// The avatar's name.
+    pub avatar: String,
+    /// The bone that was hit.
+    pub bone: HumanoidBone,
+    /// The item's id.
+    pub item: String,
+    /// The item's GUID (T.I.T.S. `itemID`).
+    pub item_guid: String,
+    /// Impulse magnitude in N·s.
+    pub impulse: f32,
+    /// Unit direction of the impulse on the avatar, in world space (+Y up, avatar faces +Z).
+    pub direction: [f32; 3],
+}
+
+impl HitEvent {
+    /// A hit of `item` on `bone` with impulse vector `impulse` (N·s, world space).
+    pub fn new(avatar: &str, bone: HumanoidBone, item: &GiftItem, impulse: [f32; 3]) -> Self {
+        let magnitude = impulse.iter().map(|c| c * c).sum::<f32>().sqrt();
+        let direction = if magnitude > 1e-9 && magnitude.is_finite() {
+            impulse.map(|c| c / magnitude)
+        } else {
+            [0.0; 3]
+        };
+        HitEvent {
+            avatar: avatar.to_owned(),
+            bone,
+            item: item.id.clone(),
+            item_guid: item.guid.clone(),
+            impulse: if magnitude.is_finite() {
+                magnitude
+            } else {
+                0.0
+            },
+            direction,
+        }
+    }
+}
+
+/// The published state plus how many gifts the runtime had drained when it published it,
+/// so the API can count what is still in the channel.
+#[derive(Debug, Default)]
+pub(crate) struct Published {
+    pub(crate) state: Arc<ApiState>,
+    pub(crate) gifts_drained: u64,
+}
+
+/// Why a command could not be handed to the runtime.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum SendFailure {
+    /// The queue is full: the runtime is behind.
+    Busy,
+    /// The runtime dropped its end.
+    Gone,
+}
+
+/// The server's end of the link: give it to [`ApiServer::start`](super::ApiServer::start).
+/// Cheap to clone; the app's UI may also use it to send commands ("Drop gift").
+#[derive(Clone, Debug)]
+pub struct ApiHandles {
+    /// The shared catalogue (the UI adds items to it while the servers read it).
+    pub catalogue: SharedCatalogue,
+    commands: SyncSender<ApiCommand>,
+    published: Arc<RwLock<Published>>,
+    hits: broadcast::Sender<HitEvent>,
+}
+
+impl ApiHandles {
+    /// Makes both ends of the link; `command_queue` commands may wait before the API
+    /// answers "busy" (use [`DEFAULT_COMMAND_QUEUE`]).
+    pub fn link(catalogue: SharedCatalogue, command_queue: usize) -> (ApiHandles, RuntimeEnd) {
+        let (commands, receiver) = sync_channel(command_queue.max(1));
+        let published = Arc::new(RwLock::new(Published::default()));
+        let (hits, _) = broadcast::channel(HIT_BUFFER);
+        let server = ApiHandles {
+            catalogue,
+            commands,
+            published: Arc::clone(&published),
+            hits: hits.clone(),
+        };
+        let runtime = RuntimeEnd {
+            commands: receiver,
+            gifts_drained: 0,
+            published,
+            hits,
+        };
+        (server, runtime)
+    }
+
+    /// The newest published state.
+    pub fn state(&self) -> Arc<ApiState> {
+        Arc::clone(&self.read_published().0)
+    }
+
+    /// Subscribes to hit events.
+    pub fn subscribe_hits(&self) -> broadcast::Receiver<HitEvent> {
+        self.hits.subscribe()
+    }
+
+    pub(crate) fn read_published(&self) -> (Arc<ApiState>, u64) {
+        let published = self
+            .published
+            .read()
+            .unwrap_or_else(PoisonError::into_inner);
+        (Arc::clone(&published.state), published.gifts_drained)
+    }
+
+    pub(crate) fn try_send(&self, command: ApiCommand) -> Result<(), SendFailure> {
+        self.commands.try_send(command).map_err(|e| match e {
+            TrySendError::Full(_) => SendFailure::Busy,
+            TrySendError::Disconnected(_) => SendFailure::Gone,
+        })
+    }
+}
+
+/// The runtime's end of the link. The sim thread owns it and, once per step, drains
+/// commands with [`RuntimeEnd::try_next_command`] and publishes its state.
+#[derive(Debug)]
+pub struct RuntimeEnd {
+    commands: Receiver<ApiCommand>,
+    gifts_drained: u64,
+    published: Arc<RwLock<Published>>,
+    hits: broadcast::Sender<HitEvent>,
+}
+
+impl RuntimeEnd {
+    /// The next waiting command, without blocking; `None` when there is none.
+    pub fn try_next_command(&mut self) -> Option<ApiCommand> {
+        match self.commands.try_recv() {
+            Ok(command) => {
+                self.gifts_drained += command.gift_count();
+                Some(command)
+            }
+            Err(TryRecvError::Empty | TryRecvError::Disconnected) => None,
+        }
+    }
+
+    /// Publishes the runtime's state. Call after applying the drained commands, with
+    /// `queued` counting gifts received but not yet spawned, so the API's cap arithmetic
+    /// (`objects + queued + still in the channel`) stays exact.
+    pub fn publish_state(&mut self, state: ApiState) {
+        let mut published = self
+            .published
+            .write()
+            .unwrap_or_else(PoisonError::into_inner);
+        published.state = Arc::new(state);
+        published.gifts_drained = self.gifts_drained;
+    }
+
+    /// Broadcasts a hit to `/ws` and T.I.T.S. `/events` subscribers; never blocks.
+    pub fn publish_hit(&self, hit: HitEvent) {
+        // No subscriber is not an error: nobody is watching.
+        let _ = self.hits.send(hit);
+    }
+
+    /// A cloneable hit sender for other threads (e.g. a contact callback).
+    pub fn hit_publisher(&self) -> HitPublisher {
+        HitPublisher(self.hits.clone())
+    }
+}
+
+/// Sends hit events from any thread; never blocks.
+#[derive(Clone, Debug)]
+pub struct HitPublisher(broadcast::Sender<HitEvent>);
+
+impl HitPublisher {
+    /// Broadcasts a hit.
+    pub fn publish(&self, hit: HitEvent) {
+        let _ = self.0.send(hit);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::api::{GiftCatalogue, ThrowFrom, ThrowOrder};
+
+    #[test]
+    fn drained_gifts_are_stamped_on_publish() {
+        let catalogue = GiftCatalogue::builtin().expect("builtins");
+        let item = Arc::clone(catalogue.find_item("box").expect("box"));
+        let (server, mut runtime) = ApiHandles::link(catalogue.into_shared(), 2);
+        let order = ThrowOrder {
+            item,
+            count: 3,
+            interval_s: 0.05,
+            delay_s: 0.0,
+            target: HumanoidBone::Head,
+            from: ThrowFrom::Above,
+        };
+        server
+            .try_send(ApiCommand::Throw(order.clone()))
+            .expect("room");
+        server.try_send(ApiCommand::Clear).expect("room");
+        assert_eq!(
+            server.try_send(ApiCommand::Throw(order)),
+            Err(SendFailure::Busy)
+        );
+        assert_eq!(server.read_published().1, 0);
+        let drained: Vec<_> = std::iter::from_fn(|| runtime.try_next_command()).collect();
+        assert_eq!(drained.len(), 2);
+        assert_eq!(server.read_published().1, 0, "not published yet");
+        runtime.publish_state(ApiState {
+            queued: 3,
+            ..ApiState::default()
+        });
+        let (state, drained) = server.read_published();
+        assert_eq!((state.queued, drained), (3, 3));
+        drop(runtime);
+        assert_eq!(server.try_send(ApiCommand::Clear), Err(SendFailure::Gone));
+    }
+
+    #[test]
+    fn hit_direction_is_unit_and_impulse_is_magnitude() {
+        let catalogue = GiftCatalogue::builtin().expect("builtins");
+        let item = catalogue.find_item("ball").expect("ball");
+        let hit = HitEvent::new("fox", HumanoidBone::Head, item, [0.0, -3.0, 4.0]);
+        assert!((hit.impulse - 5.0).abs() < 1e-6);
+        assert!((hit.direction[1] + 0.6).abs() < 1e-6);
+        assert!((hit.direction[2] - 0.8).abs() < 1e-6);
+        let still = HitEvent::new("fox", HumanoidBone::Head, item, [0.0; 3]);
+        assert_eq!(still.direction, [0.0; 3]);
+    }
+}
