@@ -1,0 +1,67 @@
+//! HID devices through hidapi: enumeration, pure report decoders (DualShock 4, DualSense,
+//! PS VR, Rift), a complementary filter for IMU head orientation, and a reading thread that
+//! reports a device that disappears instead of failing.
+//!
+//! hidapi is built with `linux-native-basic-udev` (pure Rust, no system libudev). Opening
+//! `/dev/hidraw*` needs read permission (a udev rule or root).
+
+pub mod ds4;
+pub mod dualsense;
+pub mod enumerate;
+pub mod filter;
+pub mod gamepad;
+pub mod psvr;
+pub mod rift;
+pub mod source;
+
+pub use enumerate::{DeviceModel, HidDeviceInfo, classify, list_devices};
+pub use filter::{ComplementaryFilter, ImuSample};
+pub use gamepad::{PadButtons, PadReportKind, PadState};
+pub use source::{HidSource, HidStatus, ReportReader};
+
+/// Why a report could not be decoded.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+pub enum HidDecodeError {
+    /// Zero bytes.
+    #[error("empty report")]
+    Empty,
+    /// Fewer bytes than the layout needs.
+    #[error("report too short: {got} bytes, need {expected}")]
+    Short {
+        /// Bytes needed.
+        expected: usize,
+        /// Bytes present.
+        got: usize,
+    },
+    /// A report ID this decoder does not know.
+    #[error("unknown report ID 0x{0:02X}")]
+    UnknownReport(u8),
+    /// The Bluetooth CRC-32 does not match (corrupted in transit).
+    #[error("checksum mismatch")]
+    BadChecksum,
+}
+
+impl HidDecodeError {
+    /// `Err(Short)` unless `report` has at least `expected` bytes.
+    pub(crate) fn need(report: &[u8], expected: usize) -> Result<(), HidDecodeError> {
+        if report.len() < expected {
+            Err(HidDecodeError::Short {
+                expected,
+                got: report.len(),
+            })
+        } else {
+            Ok(())
+        }
+    }
+}
+
+/// Errors of the hidapi layer (enumeration, opening).
+#[derive(Debug, thiserror::Error)]
+pub enum HidError {
+    /// hidapi failed (no permission, device gone, backend error).
+    #[error("hidapi: {0}")]
+    Api(#[from] hidapi::HidError),
+    /// The reading thread could not start.
+    #[error("cannot start the HID thread: {0}")]
+    Thread(#[from] std::io::Error),
+}

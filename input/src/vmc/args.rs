@@ -1,0 +1,126 @@
+//! Typed access to OSC message arguments under VMC's rules, and the error for a datagram or
+//! message that breaks them: too few arguments or a wrong type is malformed; extra
+//! arguments are ignored.
+
+use glam::{Quat, Vec3};
+use rosc::OscType;
+
+use super::decode::MAX_BUNDLE_DEPTH;
+
+/// Why a datagram or message was rejected.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum MalformedError {
+    /// The bytes are not an OSC packet.
+    #[error("not an OSC packet: {0}")]
+    NotOsc(String),
+    /// Bundles are nested deeper than [`MAX_BUNDLE_DEPTH`].
+    #[error("bundles nested deeper than {MAX_BUNDLE_DEPTH}")]
+    TooDeep,
+    /// A known VMC address came with too few arguments.
+    #[error("{address}: expected at least {expected} arguments, got {got}")]
+    TooFewArguments {
+        /// The OSC address.
+        address: String,
+        /// The minimum.
+        expected: usize,
+        /// What arrived.
+        got: usize,
+    },
+    /// A known VMC address came with an argument of the wrong type.
+    #[error("{address}: argument {index} should be {expected}")]
+    WrongType {
+        /// The OSC address.
+        address: String,
+        /// Zero-based argument index.
+        index: usize,
+        /// The expected OSC type.
+        expected: &'static str,
+    },
+}
+
+/// Typed access to a message's arguments with VMC's error rules.
+pub(crate) struct Args<'a> {
+    pub(crate) address: &'a str,
+    pub(crate) values: &'a [OscType],
+}
+
+impl Args<'_> {
+    pub(crate) fn at_least(&self, expected: usize) -> Result<(), MalformedError> {
+        if self.values.len() < expected {
+            return Err(MalformedError::TooFewArguments {
+                address: self.address.to_owned(),
+                expected,
+                got: self.values.len(),
+            });
+        }
+        Ok(())
+    }
+
+    pub(crate) fn wrong(&self, index: usize, expected: &'static str) -> MalformedError {
+        MalformedError::WrongType {
+            address: self.address.to_owned(),
+            index,
+            expected,
+        }
+    }
+
+    /// A float argument; OSC doubles are accepted too, ints are not (VMC types floats).
+    /// Non-finite values are refused: they would poison every pose downstream.
+    pub(crate) fn float(&self, index: usize) -> Result<f32, MalformedError> {
+        let value = match self.values.get(index) {
+            Some(OscType::Float(v)) => *v,
+            Some(OscType::Double(v)) => *v as f32,
+            _ => return Err(self.wrong(index, "float")),
+        };
+        if value.is_finite() {
+            Ok(value)
+        } else {
+            Err(self.wrong(index, "finite float"))
+        }
+    }
+
+    pub(crate) fn int(&self, index: usize) -> Result<i32, MalformedError> {
+        match self.values.get(index) {
+            Some(OscType::Int(v)) => Ok(*v),
+            _ => Err(self.wrong(index, "int")),
+        }
+    }
+
+    pub(crate) fn optional_int(&self, index: usize) -> Result<Option<i32>, MalformedError> {
+        if index < self.values.len() {
+            self.int(index).map(Some)
+        } else {
+            Ok(None)
+        }
+    }
+
+    pub(crate) fn string(&self, index: usize) -> Result<String, MalformedError> {
+        match self.values.get(index) {
+            Some(OscType::String(s)) => Ok(s.clone()),
+            _ => Err(self.wrong(index, "string")),
+        }
+    }
+
+    pub(crate) fn vec3(&self, first: usize) -> Result<Vec3, MalformedError> {
+        Ok(Vec3::new(
+            self.float(first)?,
+            self.float(first + 1)?,
+            self.float(first + 2)?,
+        ))
+    }
+
+    /// A rotation `x y z w`; normalized, since senders round. A zero quaternion is refused.
+    pub(crate) fn quat(&self, first: usize) -> Result<Quat, MalformedError> {
+        let q = Quat::from_xyzw(
+            self.float(first)?,
+            self.float(first + 1)?,
+            self.float(first + 2)?,
+            self.float(first + 3)?,
+        );
+        let length = q.length();
+        if !(length.is_finite() && length > 1e-6) {
+            return Err(self.wrong(first, "non-zero quaternion"));
+        }
+        Ok(q / length)
+    }
+}

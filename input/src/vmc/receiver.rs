@@ -1,0 +1,237 @@
+//! The VMC receiver: a named socket thread that feeds datagrams into a shared [`VmcState`].
+//!
+//! All protocol logic lives in the pure decode and state layers; this file only moves bytes
+//! from the socket (and, when recording, into a packet log).
+
+use std::fs::File;
+use std::io::{self, BufWriter};
+use std::net::{SocketAddr, UdpSocket};
+use std::path::Path;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::{Arc, Mutex, MutexGuard};
+use std::thread::JoinHandle;
+use std::time::Duration;
+
+use super::VmcError;
+use super::state::{DeviceRoles, VmcCounters, VmcState};
+use crate::frame::{LOST_AFTER_S, Liveness, SourceClock, TrackingFrame, TrackingSource};
+use crate::recording::packets::{PacketLogHeader, PacketRecorder};
+
+/// The Marionette port VMC performers send to.
+pub const DEFAULT_PORT: u16 = 39539;
+
+/// Largest datagram read (the UDP maximum).
+const MAX_DATAGRAM: usize = 65_536;
+
+/// How long the socket thread blocks before checking for shutdown.
+const POLL_INTERVAL: Duration = Duration::from_millis(50);
+
+/// Receiver settings.
+#[derive(Clone, Debug)]
+pub struct VmcReceiverConfig {
+    /// Address to listen on (default `0.0.0.0:39539`).
+    pub bind: SocketAddr,
+    /// Which device plays which part.
+    pub roles: DeviceRoles,
+    /// Silence after which the source is shown as lost (default 0.5 s).
+    pub lost_after_s: f64,
+    /// The clock frames are stamped with.
+    pub clock: SourceClock,
+}
+
+impl Default for VmcReceiverConfig {
+    fn default() -> Self {
+        Self {
+            bind: SocketAddr::from(([0, 0, 0, 0], DEFAULT_PORT)),
+            roles: DeviceRoles::default(),
+            lost_after_s: LOST_AFTER_S,
+            clock: SourceClock::start(),
+        }
+    }
+}
+
+impl VmcReceiverConfig {
+    /// The defaults listening on `port` of every interface.
+    pub fn on_port(port: u16) -> Self {
+        Self {
+            bind: SocketAddr::from(([0, 0, 0, 0], port)),
+            ..Self::default()
+        }
+    }
+}
+
+type Recorder = PacketRecorder<BufWriter<File>>;
+
+#[derive(Default)]
+struct Shared {
+    state: VmcState,
+    recorder: Option<Recorder>,
+    recording_error: Option<String>,
+}
+
+/// A running VMC receiver. Dropping it stops the socket thread.
+pub struct VmcReceiver {
+    shared: Arc<Mutex<Shared>>,
+    stop: Arc<AtomicBool>,
+    thread: Option<JoinHandle<()>>,
+    local_addr: SocketAddr,
+    clock: SourceClock,
+    lost_after_s: f64,
+}
+
+impl VmcReceiver {
+    /// Binds the socket and starts the receiving thread.
+    pub fn start(config: VmcReceiverConfig) -> Result<Self, VmcError> {
+        let socket = UdpSocket::bind(config.bind).map_err(|source| VmcError::Bind {
+            addr: config.bind,
+            source,
+        })?;
+        socket.set_read_timeout(Some(POLL_INTERVAL))?;
+        let local_addr = socket.local_addr()?;
+        let shared = Arc::new(Mutex::new(Shared {
+            state: VmcState::with_roles(config.roles),
+            ..Shared::default()
+        }));
+        let stop = Arc::new(AtomicBool::new(false));
+        let thread = std::thread::Builder::new()
+            .name(format!("vmc-receiver-{}", local_addr.port()))
+            .spawn({
+                let shared = Arc::clone(&shared);
+                let stop = Arc::clone(&stop);
+                let clock = config.clock;
+                move || receive_loop(&socket, &shared, &stop, clock)
+            })?;
+        Ok(Self {
+            shared,
+            stop,
+            thread: Some(thread),
+            local_addr,
+            clock: config.clock,
+            lost_after_s: config.lost_after_s,
+        })
+    }
+
+    /// The address actually bound (useful with port 0).
+    pub fn local_addr(&self) -> SocketAddr {
+        self.local_addr
+    }
+
+    /// The clock the receiver stamps with.
+    pub fn clock(&self) -> SourceClock {
+        self.clock
+    }
+
+    fn lock(&self) -> MutexGuard<'_, Shared> {
+        // A panic while holding the lock cannot leave the state half-written in a way that
+        // matters more than losing it, so recover the guard.
+        self.shared
+            .lock()
+            .unwrap_or_else(|poisoned| poisoned.into_inner())
+    }
+
+    /// The latest frame (held after the sender stops), or `None` before any valid message.
+    pub fn frame(&self) -> Option<TrackingFrame> {
+        self.lock().state.frame()
+    }
+
+    /// Running counters.
+    pub fn counters(&self) -> VmcCounters {
+        self.lock().state.counters()
+    }
+
+    /// Runs `f` on the current state (bones, status, errors).
+    pub fn with_state<R>(&self, f: impl FnOnce(&VmcState) -> R) -> R {
+        f(&self.lock().state)
+    }
+
+    /// Starts logging every datagram received from now on to `path` (raw VMC recording).
+    pub fn start_recording(&self, path: &Path) -> Result<(), VmcError> {
+        let file = File::create(path)?;
+        let header = PacketLogHeader::new(Some(self.local_addr.port()));
+        let recorder = PacketRecorder::new(BufWriter::new(file), header, self.clock.now())
+            .map_err(|e| VmcError::Recording(e.to_string()))?;
+        let mut shared = self.lock();
+        shared.recorder = Some(recorder);
+        shared.recording_error = None;
+        Ok(())
+    }
+
+    /// Stops logging and flushes the file; returns how many datagrams were written.
+    pub fn stop_recording(&self) -> Result<u64, VmcError> {
+        let mut shared = self.lock();
+        if let Some(e) = shared.recording_error.take() {
+            shared.recorder = None;
+            return Err(VmcError::Recording(e));
+        }
+        match shared.recorder.take() {
+            Some(recorder) => recorder
+                .finish()
+                .map_err(|e| VmcError::Recording(e.to_string())),
+            None => Ok(0),
+        }
+    }
+
+    /// Stops the thread and waits for it.
+    pub fn stop(mut self) {
+        self.shutdown();
+    }
+
+    fn shutdown(&mut self) {
+        self.stop.store(true, Ordering::Relaxed);
+        if let Some(thread) = self.thread.take() {
+            let _ = thread.join();
+        }
+    }
+}
+
+impl Drop for VmcReceiver {
+    fn drop(&mut self) {
+        self.shutdown();
+    }
+}
+
+impl TrackingSource for VmcReceiver {
+    fn describe(&self) -> String {
+        format!("VMC on {}", self.local_addr)
+    }
+
+    fn frame_at(&mut self, _now: f64) -> Option<TrackingFrame> {
+        self.frame()
+    }
+
+    fn liveness(&self, now: f64) -> Liveness {
+        self.lock().state.liveness(now, self.lost_after_s)
+    }
+}
+
+fn receive_loop(socket: &UdpSocket, shared: &Mutex<Shared>, stop: &AtomicBool, clock: SourceClock) {
+    let mut buffer = vec![0_u8; MAX_DATAGRAM];
+    while !stop.load(Ordering::Relaxed) {
+        match socket.recv_from(&mut buffer) {
+            Ok((len, _from)) => {
+                let now = clock.now();
+                let bytes = &buffer[..len];
+                let mut guard = shared.lock().unwrap_or_else(|p| p.into_inner());
+                let shared = &mut *guard;
+                shared.state.apply_datagram(bytes, now);
+                if let Some(recorder) = shared.recorder.as_mut()
+                    && let Err(e) = recorder.record(now, bytes)
+                {
+                    tracing::warn!("VMC packet recording stopped: {e}");
+                    shared.recording_error = Some(e.to_string());
+                    shared.recorder = None;
+                }
+            }
+            Err(e)
+                if matches!(
+                    e.kind(),
+                    io::ErrorKind::WouldBlock | io::ErrorKind::TimedOut
+                ) => {}
+            Err(e) => {
+                // e.g. ICMP port-unreachable echoes on some platforms: keep listening.
+                tracing::debug!("VMC receive error: {e}");
+                std::thread::sleep(POLL_INTERVAL);
+            }
+        }
+    }
+}

@@ -1,0 +1,535 @@
+//! The receiver's frame state: what the VMC messages received so far say, in our world.
+//!
+//! Messages from any number of datagrams accumulate here (VirtualMotionCapture spreads one
+//! frame's bones over several), so a frame is always "the latest value of everything".
+
+use std::collections::BTreeMap;
+
+use glam::{Quat, Vec3};
+use pliant_avatar::{HumanoidBone, Pose, RigidTransform};
+
+use super::decode::{DeviceKind, MalformedError, VmcMessage, decode_datagram};
+use super::mirror::transform_from_unity;
+pub use super::roles::DeviceRoles;
+use super::roles::{Role, RoleAssignment};
+use super::unity_bones::bone_from_unity_name;
+use crate::frame::{HandAnalog, Liveness, Tracker, TrackingFrame};
+
+/// What one received datagram did, for counters and tests.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct DatagramOutcome {
+    /// VMC messages applied.
+    pub applied: usize,
+    /// OSC messages the datagram carried.
+    pub messages: usize,
+    /// Malformed units: 1 for an undecodable datagram, else one per bad message.
+    pub malformed: usize,
+}
+
+/// Running totals of a receiver.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+pub struct VmcCounters {
+    /// Datagrams received.
+    pub packets: u64,
+    /// OSC messages received (in all datagrams that decoded).
+    pub messages: u64,
+    /// Undecodable datagrams plus messages with too few or mistyped arguments.
+    pub malformed: u64,
+    /// Messages with addresses we do not handle.
+    pub ignored: u64,
+    /// `/VMC/Ext/Bone/Pos` messages applied.
+    pub bone_messages: u64,
+    /// `/VMC/Ext/T` messages applied (≈ sender frames).
+    pub time_messages: u64,
+}
+
+/// The sender's `/VMC/Ext/OK` status.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+pub struct PerformerStatus {
+    /// Avatar loaded (1) or not (0).
+    pub loaded: i32,
+    /// Calibration state (3 = calibrated), V2.5+.
+    pub calibration_state: Option<i32>,
+    /// Calibration mode, V2.5+.
+    pub calibration_mode: Option<i32>,
+    /// Tracking status (1 ok), V2.7+.
+    pub tracking_status: Option<i32>,
+}
+
+#[derive(Clone, Debug, Default)]
+struct DeviceState {
+    kind: Option<DeviceKind>,
+    pose: Option<RigidTransform>,
+    local_pose: Option<RigidTransform>,
+}
+
+impl DeviceState {
+    /// The scaled pose when sent, else the raw `/Local` one.
+    fn best_pose(&self) -> Option<RigidTransform> {
+        self.pose.or(self.local_pose)
+    }
+}
+
+/// Accumulated VMC state, fed datagram by datagram. Pure: no sockets, time passed in.
+#[derive(Clone, Debug)]
+pub struct VmcState {
+    roles: RoleAssignment,
+    counters: VmcCounters,
+    root: Option<RigidTransform>,
+    bones: [Option<RigidTransform>; HumanoidBone::COUNT],
+    unknown_bones: u64,
+    devices: BTreeMap<String, DeviceState>,
+    left: HandAnalog,
+    right: HandAnalog,
+    buttons: BTreeMap<String, bool>,
+    pending_blend: BTreeMap<String, f32>,
+    blendshapes: BTreeMap<String, f32>,
+    status: Option<PerformerStatus>,
+    sender_time: Option<f32>,
+    last_valid_at: Option<f64>,
+    last_error: Option<MalformedError>,
+}
+
+impl Default for VmcState {
+    fn default() -> Self {
+        Self {
+            roles: RoleAssignment::new(DeviceRoles::default()),
+            counters: VmcCounters::default(),
+            root: None,
+            bones: [None; HumanoidBone::COUNT],
+            unknown_bones: 0,
+            devices: BTreeMap::new(),
+            left: HandAnalog::default(),
+            right: HandAnalog::default(),
+            buttons: BTreeMap::new(),
+            pending_blend: BTreeMap::new(),
+            blendshapes: BTreeMap::new(),
+            status: None,
+            sender_time: None,
+            last_valid_at: None,
+            last_error: None,
+        }
+    }
+}
+
+impl VmcState {
+    /// Empty state with automatic device roles.
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// Empty state with the given device roles.
+    pub fn with_roles(roles: DeviceRoles) -> Self {
+        Self {
+            roles: RoleAssignment::new(roles),
+            ..Self::default()
+        }
+    }
+
+    /// Decodes one datagram received at `now` (seconds) and applies its messages.
+    pub fn apply_datagram(&mut self, bytes: &[u8], now: f64) -> DatagramOutcome {
+        self.counters.packets += 1;
+        let decoded = match decode_datagram(bytes) {
+            Ok(d) => d,
+            Err(e) => {
+                tracing::trace!("dropped VMC datagram: {e}");
+                self.counters.malformed += 1;
+                self.last_error = Some(e);
+                return DatagramOutcome {
+                    malformed: 1,
+                    ..DatagramOutcome::default()
+                };
+            }
+        };
+        self.counters.messages += decoded.osc_messages as u64;
+        self.counters.ignored += decoded.ignored as u64;
+        self.counters.malformed += decoded.malformed.len() as u64;
+        if let Some(e) = decoded.malformed.last() {
+            self.last_error = Some(e.clone());
+        }
+        let applied = decoded.messages.len();
+        for message in decoded.messages {
+            self.apply(message);
+        }
+        if applied > 0 {
+            self.last_valid_at = Some(now);
+        }
+        DatagramOutcome {
+            applied,
+            messages: decoded.osc_messages,
+            malformed: decoded.malformed.len(),
+        }
+    }
+
+    /// Applies one decoded message.
+    pub fn apply(&mut self, message: VmcMessage) {
+        match message {
+            VmcMessage::Root {
+                position, rotation, ..
+            } => self.root = Some(transform_from_unity(position, rotation)),
+            VmcMessage::Bone {
+                name,
+                position,
+                rotation,
+            } => match bone_from_unity_name(&name) {
+                Some(bone) => {
+                    self.counters.bone_messages += 1;
+                    self.bones[bone.index()] = Some(transform_from_unity(position, rotation));
+                }
+                None => self.unknown_bones += 1,
+            },
+            VmcMessage::Device {
+                kind,
+                local,
+                serial,
+                position,
+                rotation,
+            } => {
+                let device = self.devices.entry(serial).or_default();
+                device.kind = Some(kind);
+                let pose = Some(transform_from_unity(position, rotation));
+                if local {
+                    device.local_pose = pose;
+                } else {
+                    device.pose = pose;
+                }
+                self.assign_roles();
+            }
+            VmcMessage::Controller {
+                active,
+                name,
+                is_left,
+                is_axis,
+                axis,
+                ..
+            } => self.apply_controller(active, &name, is_left, is_axis, axis),
+            VmcMessage::BlendValue { name, value } => {
+                self.pending_blend.insert(name, value);
+            }
+            VmcMessage::BlendApply => {
+                let pending = std::mem::take(&mut self.pending_blend);
+                self.blendshapes.extend(pending);
+            }
+            VmcMessage::Status {
+                loaded,
+                calibration_state,
+                calibration_mode,
+                tracking_status,
+            } => {
+                self.status = Some(PerformerStatus {
+                    loaded,
+                    calibration_state,
+                    calibration_mode,
+                    tracking_status,
+                });
+            }
+            VmcMessage::Time(t) => {
+                self.counters.time_messages += 1;
+                self.sender_time = Some(t);
+            }
+        }
+    }
+
+    fn apply_controller(
+        &mut self,
+        active: i32,
+        name: &str,
+        is_left: bool,
+        is_axis: bool,
+        axis: Vec3,
+    ) {
+        let analog = if is_left {
+            &mut self.left
+        } else {
+            &mut self.right
+        };
+        // Button names are not standardized: match SteamVR's vector1 actions partially.
+        let lower = name.to_ascii_lowercase();
+        if active == 2 && is_axis {
+            let value = axis.x.clamp(0.0, 1.0);
+            if lower.contains("trigger") {
+                analog.trigger = Some(value);
+            } else if lower.contains("grip") || lower.contains("squeeze") {
+                analog.grip = Some(value);
+            }
+            return;
+        }
+        if active == 0 || active == 1 {
+            let side = if is_left { "left" } else { "right" };
+            self.buttons.insert(format!("{side}:{name}"), active == 1);
+        }
+    }
+
+    fn assign_roles(&mut self) {
+        let devices: Vec<(String, DeviceKind, RigidTransform)> = self
+            .devices
+            .iter()
+            .filter_map(|(serial, d)| Some((serial.clone(), d.kind?, d.best_pose()?)))
+            .collect();
+        self.roles.update(&devices);
+    }
+
+    fn device_with_role(&self, role: Role) -> Option<RigidTransform> {
+        self.roles
+            .serial_of(role)
+            .and_then(|serial| self.devices.get(serial))
+            .and_then(DeviceState::best_pose)
+    }
+
+    /// The running counters.
+    pub fn counters(&self) -> VmcCounters {
+        self.counters
+    }
+
+    /// The number of distinct humanoid bones seen so far.
+    pub fn bones_seen(&self) -> usize {
+        self.bones.iter().filter(|b| b.is_some()).count()
+    }
+
+    /// Bone messages whose name is not a Unity humanoid bone.
+    pub fn unknown_bone_messages(&self) -> u64 {
+        self.unknown_bones
+    }
+
+    /// The sender's last `/VMC/Ext/OK`.
+    pub fn status(&self) -> Option<PerformerStatus> {
+        self.status
+    }
+
+    /// The sender's last `/VMC/Ext/T`.
+    pub fn sender_time(&self) -> Option<f32> {
+        self.sender_time
+    }
+
+    /// The last malformed datagram's or message's error.
+    pub fn last_error(&self) -> Option<&MalformedError> {
+        self.last_error.as_ref()
+    }
+
+    /// Local transform of a bone as last received (our frame), if seen.
+    pub fn bone_local(&self, bone: HumanoidBone) -> Option<RigidTransform> {
+        self.bones[bone.index()]
+    }
+
+    /// When the last valid message arrived.
+    pub fn last_valid_at(&self) -> Option<f64> {
+        self.last_valid_at
+    }
+
+    /// Liveness at `now` with the given timeout.
+    pub fn liveness(&self, now: f64, timeout: f64) -> Liveness {
+        Liveness::from_last_seen(self.last_valid_at, now, timeout)
+    }
+
+    /// The full-body pose from the received bones: hips world = root ∘ hips local; other
+    /// bones carry their local rotations (identity when never received). `None` before any
+    /// bone arrived.
+    pub fn body_pose(&self) -> Option<Pose> {
+        if self.bones.iter().all(Option::is_none) {
+            return None;
+        }
+        let root = self.root.unwrap_or(RigidTransform::IDENTITY);
+        let mut rotations = [Quat::IDENTITY; HumanoidBone::COUNT];
+        for (rotation, bone) in rotations.iter_mut().zip(&self.bones) {
+            if let Some(local) = bone {
+                *rotation = local.rotation;
+            }
+        }
+        let hips = self.bones[HumanoidBone::Hips.index()].unwrap_or(RigidTransform::IDENTITY);
+        let hips_in_world = root.mul(&hips);
+        rotations[HumanoidBone::Hips.index()] = hips_in_world.rotation;
+        Some(Pose {
+            hips_position: hips_in_world.translation,
+            rotations,
+        })
+    }
+
+    /// The current frame, or `None` before anything valid arrived.
+    pub fn frame(&self) -> Option<TrackingFrame> {
+        let timestamp = self.last_valid_at?;
+        let trackers = self
+            .devices
+            .iter()
+            .filter(|(serial, d)| {
+                d.kind == Some(DeviceKind::Tracker) && !self.roles.is_assigned(serial)
+            })
+            .filter_map(|(serial, d)| {
+                Some(Tracker {
+                    serial: serial.clone(),
+                    role: self.roles.config.trackers.get(serial).copied(),
+                    pose: d.best_pose()?,
+                })
+            })
+            .collect();
+        Some(TrackingFrame {
+            timestamp,
+            head: self.device_with_role(Role::Head),
+            left_hand: self.device_with_role(Role::LeftHand),
+            right_hand: self.device_with_role(Role::RightHand),
+            trackers,
+            body: self.body_pose(),
+            left: self.left,
+            right: self.right,
+            buttons: self.buttons.clone(),
+            blendshapes: self.blendshapes.clone(),
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rosc::{OscMessage, OscPacket, OscType};
+
+    fn datagram(addr: &str, args: Vec<OscType>) -> Vec<u8> {
+        rosc::encoder::encode(&OscPacket::Message(OscMessage {
+            addr: addr.into(),
+            args,
+        }))
+        .expect("encodes")
+    }
+
+    fn pose_args(name: &str, p: Vec3, q: Quat) -> Vec<OscType> {
+        vec![
+            name.into(),
+            p.x.into(),
+            p.y.into(),
+            p.z.into(),
+            q.x.into(),
+            q.y.into(),
+            q.z.into(),
+            q.w.into(),
+        ]
+    }
+
+    #[test]
+    fn controllers_are_assigned_by_side_and_stick() {
+        let mut s = VmcState::new();
+        let at = |x: f32| pose_args("x", Vec3::new(x, 1.2, 0.3), Quat::IDENTITY);
+        let mut a = at(-0.5);
+        a[0] = "LHR-AAAA".into();
+        let mut b = at(0.5);
+        b[0] = "LHR-BBBB".into();
+        s.apply_datagram(&datagram("/VMC/Ext/Con/Pos", a), 0.0);
+        assert!(
+            s.frame().expect("frame").left_hand.is_none(),
+            "one controller: wait"
+        );
+        s.apply_datagram(&datagram("/VMC/Ext/Con/Pos", b), 0.0);
+        let f = s.frame().expect("frame");
+        // Unity x = −0.5 is the performer's left: our +X.
+        assert_eq!(
+            f.left_hand.expect("left").translation,
+            Vec3::new(0.5, 1.2, 0.3)
+        );
+        assert_eq!(
+            f.right_hand.expect("right").translation,
+            Vec3::new(-0.5, 1.2, 0.3)
+        );
+        // Crossing the hands keeps the assignment.
+        let mut crossed = at(0.7);
+        crossed[0] = "LHR-AAAA".into();
+        s.apply_datagram(&datagram("/VMC/Ext/Con/Pos", crossed), 0.1);
+        assert_eq!(
+            s.frame()
+                .expect("frame")
+                .left_hand
+                .expect("left")
+                .translation
+                .x,
+            -0.7
+        );
+    }
+
+    #[test]
+    fn explicit_roles_win() {
+        let roles = DeviceRoles {
+            right_hand: Some("C1".into()),
+            ..DeviceRoles::default()
+        };
+        let mut s = VmcState::with_roles(roles);
+        s.apply_datagram(
+            &datagram("/VMC/Ext/Con/Pos", pose_args("C1", Vec3::X, Quat::IDENTITY)),
+            0.0,
+        );
+        assert!(s.frame().expect("frame").right_hand.is_some());
+    }
+
+    #[test]
+    fn analog_buttons_blendshapes_and_liveness() {
+        let mut s = VmcState::new();
+        let con = |active: i32, name: &str, left: i32, axis: i32, x: f32| {
+            datagram(
+                "/VMC/Ext/Con",
+                vec![
+                    active.into(),
+                    name.into(),
+                    left.into(),
+                    0.into(),
+                    axis.into(),
+                    x.into(),
+                    0.0f32.into(),
+                    0.0f32.into(),
+                ],
+            )
+        };
+        s.apply_datagram(&con(2, "PullTrigger", 1, 1, 0.75), 1.0);
+        s.apply_datagram(&con(2, "PullGrip", 0, 1, 0.4), 1.0);
+        s.apply_datagram(&con(1, "ClickTrigger", 0, 0, 0.0), 1.0);
+        s.apply_datagram(
+            &datagram("/VMC/Ext/Blend/Val", vec!["Joy".into(), 0.5f32.into()]),
+            1.0,
+        );
+        let f = s.frame().expect("frame");
+        assert_eq!(f.left.trigger, Some(0.75));
+        assert_eq!(f.right.grip, Some(0.4));
+        assert_eq!(f.buttons.get("right:ClickTrigger"), Some(&true));
+        assert!(f.blendshapes.is_empty(), "values wait for Apply");
+        s.apply_datagram(&datagram("/VMC/Ext/Blend/Apply", vec![]), 1.1);
+        assert_eq!(s.frame().expect("frame").blendshapes.get("Joy"), Some(&0.5));
+        assert!(s.liveness(1.5, 0.5).is_live());
+        assert!(matches!(s.liveness(1.7, 0.5), Liveness::Lost { .. }));
+        // Garbage does not refresh liveness and the last frame is held.
+        s.apply_datagram(b"garbage", 1.8);
+        assert!(!s.liveness(1.8, 0.5).is_live());
+        assert_eq!(s.frame().expect("held").left.trigger, Some(0.75));
+        assert_eq!(s.counters().malformed, 1);
+    }
+
+    #[test]
+    fn body_pose_composes_root_and_hips_and_mirrors_rotations() {
+        let mut s = VmcState::new();
+        s.apply_datagram(
+            &datagram(
+                "/VMC/Ext/Root/Pos",
+                pose_args("root", Vec3::new(1.0, 0.0, 0.0), Quat::IDENTITY),
+            ),
+            0.0,
+        );
+        s.apply_datagram(
+            &datagram(
+                "/VMC/Ext/Bone/Pos",
+                pose_args("Hips", Vec3::new(0.0, 0.9, 0.0), Quat::IDENTITY),
+            ),
+            0.0,
+        );
+        // Unity: turn the left upper arm (pointing −X) about +Y by 90° so it points +Z.
+        let unity_q = Quat::from_rotation_y(std::f32::consts::FRAC_PI_2);
+        s.apply_datagram(
+            &datagram(
+                "/VMC/Ext/Bone/Pos",
+                pose_args("LeftUpperArm", Vec3::ZERO, unity_q),
+            ),
+            0.0,
+        );
+        let pose = s.body_pose().expect("pose");
+        assert!(
+            pose.hips_position
+                .abs_diff_eq(Vec3::new(-1.0, 0.9, 0.0), 1e-6)
+        );
+        // Ours: the left arm points +X; the mirrored rotation must turn it forward (+Z) too.
+        let arm = pose.rotation(HumanoidBone::LeftUpperArm) * Vec3::X;
+        assert!(arm.abs_diff_eq(Vec3::Z, 1e-6), "{arm}");
+        assert_eq!(s.bones_seen(), 2);
+    }
+}
