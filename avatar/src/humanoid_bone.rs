@@ -222,14 +222,20 @@ mod tests {
             HumanoidBone::from_vrm0_name("RightThumbIntermediate"),
             Some(HumanoidBone::RightThumbProximal)
         );
-        assert_eq!(HumanoidBone::from_vrm0_name("UpperChest"), Some(HumanoidBone::UpperChest));
+        assert_eq!(
+            HumanoidBone::from_vrm0_name("UpperChest"),
+            Some(HumanoidBone::UpperChest)
+        );
         assert_eq!(HumanoidBone::from_vrm1_name("tail"), None);
     }
 
     #[test]
     fn mirror_swaps_sides() {
         assert_eq!(HumanoidBone::LeftHand.mirrored(), HumanoidBone::RightHand);
-        assert_eq!(HumanoidBone::RightIndexDistal.mirrored(), HumanoidBone::LeftIndexDistal);
+        assert_eq!(
+            HumanoidBone::RightIndexDistal.mirrored(),
+            HumanoidBone::LeftIndexDistal
+        );
         assert_eq!(HumanoidBone::Head.mirrored(), HumanoidBone::Head);
         assert_eq!(HumanoidBone::LeftHand.side(), Side::Left);
     }

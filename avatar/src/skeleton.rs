@@ -297,7 +297,10 @@ mod tests {
                 .filter_map(|b| full.rest_position(b).map(|p| (b, p))),
         )
         .expect("still has the required bones");
-        assert_eq!(without_chest.parent(HumanoidBone::Neck), Some(HumanoidBone::Spine));
+        assert_eq!(
+            without_chest.parent(HumanoidBone::Neck),
+            Some(HumanoidBone::Spine)
+        );
         assert_eq!(
             without_chest.parent(HumanoidBone::LeftShoulder),
             Some(HumanoidBone::Spine)
@@ -325,7 +328,8 @@ mod tests {
         let shoulder = world[HumanoidBone::LeftUpperArm.index()].translation;
         let hand = world[HumanoidBone::LeftHand.index()].translation;
         let arm = s.rest_position(HumanoidBone::LeftHand).unwrap_or_default()
-            - s.rest_position(HumanoidBone::LeftUpperArm).unwrap_or_default();
+            - s.rest_position(HumanoidBone::LeftUpperArm)
+                .unwrap_or_default();
         assert!((hand - (shoulder - Vec3::Y * arm.length())).length() < 1e-5);
     }
 

@@ -25,7 +25,9 @@ pub fn require(available: bool, test: &str, resource: &str) -> bool {
         return true;
     }
     if skipping_forbidden() {
-        panic!("{test}: needs {resource}, which is missing, and {REQUIRE_ALL_VAR}=1 forbids skipping");
+        panic!(
+            "{test}: needs {resource}, which is missing, and {REQUIRE_ALL_VAR}=1 forbids skipping"
+        );
     }
     eprintln!("SKIPPED: {test} needs {resource}");
     false
