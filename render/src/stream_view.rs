@@ -1,0 +1,216 @@
+//! The stream view: size-bound render targets at a fixed output resolution (independent of
+//! any window), and the pass that shows the finished stream texture inside a host's render
+//! pass (an egui panel via egui-wgpu's paint callback, or a window).
+//!
+//! Targets: a 4× MSAA linear scene colour + depth, its single-sample resolve, and the
+//! stream texture (`Rgba8Unorm`, holding sRGB-encoded premultiplied colour, so a chroma key
+//! is stored byte-exact). The stream texture can also be registered as an egui texture or
+//! read back.
+
+use crate::mtoon::pipelines::{DEPTH_FORMAT, SAMPLE_COUNT, SCENE_FORMAT};
+use crate::shader::ShaderKind;
+
+/// The stream texture's format (bytes are sRGB-encoded by the composite shader).
+pub const STREAM_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8Unorm;
+
+/// The default output resolution.
+pub const DEFAULT_STREAM_SIZE: (u32, u32) = (1920, 1080);
+
+pub(crate) struct StreamTargets {
+    pub(crate) width: u32,
+    pub(crate) height: u32,
+    pub(crate) msaa_color: wgpu::TextureView,
+    pub(crate) depth: wgpu::TextureView,
+    pub(crate) resolved: wgpu::TextureView,
+    pub(crate) stream: wgpu::Texture,
+    pub(crate) stream_view: wgpu::TextureView,
+}
+
+impl StreamTargets {
+    pub(crate) fn new(device: &wgpu::Device, width: u32, height: u32) -> Self {
+        let size = wgpu::Extent3d {
+            width,
+            height,
+            depth_or_array_layers: 1,
+        };
+        let make = |label: &str, format, samples, usage| {
+            device.create_texture(&wgpu::TextureDescriptor {
+                label: Some(label),
+                size,
+                mip_level_count: 1,
+                sample_count: samples,
+                dimension: wgpu::TextureDimension::D2,
+                format,
+                usage,
+                view_formats: &[],
+            })
+        };
+        let attach = wgpu::TextureUsages::RENDER_ATTACHMENT;
+        let msaa = make("scene colour (MSAA)", SCENE_FORMAT, SAMPLE_COUNT, attach);
+        let depth = make("scene depth (MSAA)", DEPTH_FORMAT, SAMPLE_COUNT, attach);
+        let resolved = make(
+            "scene colour (resolved)",
+            SCENE_FORMAT,
+            1,
+            attach | wgpu::TextureUsages::TEXTURE_BINDING,
+        );
+        let stream = make(
+            "stream texture",
+            STREAM_FORMAT,
+            1,
+            attach | wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_SRC,
+        );
+        let view = |t: &wgpu::Texture| t.create_view(&wgpu::TextureViewDescriptor::default());
+        Self {
+            width,
+            height,
+            msaa_color: view(&msaa),
+            depth: view(&depth),
+            resolved: view(&resolved),
+            stream_view: view(&stream),
+            stream,
+        }
+    }
+}
+
+#[repr(C)]
+#[derive(Clone, Copy, Debug, bytemuck::Pod, bytemuck::Zeroable)]
+struct PresentUniforms {
+    target_is_srgb: [f32; 4],
+}
+
+/// Draws the stream texture into a host pass of `host_format`.
+pub(crate) struct PresentPass {
+    pipeline: wgpu::RenderPipeline,
+    layout: wgpu::BindGroupLayout,
+    uniforms: wgpu::Buffer,
+    sampler: wgpu::Sampler,
+    bind_group: Option<wgpu::BindGroup>,
+}
+
+impl PresentPass {
+    pub(crate) fn new(
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        host_format: wgpu::TextureFormat,
+    ) -> Self {
+        let module = ShaderKind::StreamView.create_module(device);
+        let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("present layout"),
+            entries: &[
+                wgpu::BindGroupLayoutEntry {
+                    binding: 0,
+                    visibility: wgpu::ShaderStages::FRAGMENT,
+                    ty: wgpu::BindingType::Buffer {
+                        ty: wgpu::BufferBindingType::Uniform,
+                        has_dynamic_offset: false,
+                        min_binding_size: None,
+                    },
+                    count: None,
+                },
+                wgpu::BindGroupLayoutEntry {
+                    binding: 1,
+                    visibility: wgpu::ShaderStages::FRAGMENT,
+                    ty: wgpu::BindingType::Texture {
+                        sample_type: wgpu::TextureSampleType::Float { filterable: true },
+                        view_dimension: wgpu::TextureViewDimension::D2,
+                        multisampled: false,
+                    },
+                    count: None,
+                },
+                wgpu::BindGroupLayoutEntry {
+                    binding: 2,
+                    visibility: wgpu::ShaderStages::FRAGMENT,
+                    ty: wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Filtering),
+                    count: None,
+                },
+            ],
+        });
+        let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some("present pipeline layout"),
+            bind_group_layouts: &[Some(&layout)],
+            immediate_size: 0,
+        });
+        let pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+            label: Some("present pipeline"),
+            layout: Some(&pipeline_layout),
+            vertex: wgpu::VertexState {
+                module: &module,
+                entry_point: Some("vs_main"),
+                compilation_options: Default::default(),
+                buffers: &[],
+            },
+            primitive: wgpu::PrimitiveState::default(),
+            depth_stencil: None,
+            multisample: wgpu::MultisampleState::default(),
+            fragment: Some(wgpu::FragmentState {
+                module: &module,
+                entry_point: Some("fs_main"),
+                compilation_options: Default::default(),
+                targets: &[Some(wgpu::ColorTargetState {
+                    format: host_format,
+                    blend: Some(wgpu::BlendState::PREMULTIPLIED_ALPHA_BLENDING),
+                    write_mask: wgpu::ColorWrites::ALL,
+                })],
+            }),
+            multiview_mask: None,
+            cache: None,
+        });
+        let uniforms = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("present uniforms"),
+            size: std::mem::size_of::<PresentUniforms>() as u64,
+            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        let srgb = if host_format.is_srgb() { 1.0 } else { 0.0 };
+        queue.write_buffer(
+            &uniforms,
+            0,
+            bytemuck::bytes_of(&PresentUniforms {
+                target_is_srgb: [srgb, 0.0, 0.0, 0.0],
+            }),
+        );
+        let sampler = device.create_sampler(&wgpu::SamplerDescriptor {
+            label: Some("present sampler"),
+            mag_filter: wgpu::FilterMode::Linear,
+            min_filter: wgpu::FilterMode::Linear,
+            ..Default::default()
+        });
+        Self {
+            pipeline,
+            layout,
+            uniforms,
+            sampler,
+            bind_group: None,
+        }
+    }
+
+    pub(crate) fn bind_stream(&mut self, device: &wgpu::Device, stream: &wgpu::TextureView) {
+        self.bind_group = Some(device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("present"),
+            layout: &self.layout,
+            entries: &[
+                wgpu::BindGroupEntry {
+                    binding: 0,
+                    resource: self.uniforms.as_entire_binding(),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 1,
+                    resource: wgpu::BindingResource::TextureView(stream),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 2,
+                    resource: wgpu::BindingResource::Sampler(&self.sampler),
+                },
+            ],
+        }));
+    }
+
+    pub(crate) fn paint(&self, pass: &mut wgpu::RenderPass<'_>) {
+        if let Some(bind_group) = &self.bind_group {
+            pass.set_pipeline(&self.pipeline);
+            pass.set_bind_group(0, bind_group, &[]);
+            pass.draw(0..3, 0..1);
+        }
+    }
+}
