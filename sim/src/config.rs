@@ -1,0 +1,297 @@
+//! Every tunable number of the simulation, in one serde struct whose `Default` is the paper's
+//! values (PLIANT.md §3.2–3.4) plus the engineering choices documented in `sim/README.md`.
+
+use serde::{Deserialize, Serialize};
+
+/// The four controllers the paper compares (§4); selectable per avatar at run time.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum Controller {
+    /// The input pose is played kinematically: the avatar pushes objects, nothing moves it.
+    Oneway,
+    /// PD only, `P_ratio = 30`.
+    PdWeak,
+    /// PD only, `P_ratio = 2100`.
+    PdStrong,
+    /// The method: tracking-sim feedforward torque plus the weak PD.
+    #[default]
+    Pliant,
+}
+
+impl Controller {
+    /// All four, in the paper's order.
+    pub const ALL: [Controller; 4] = [
+        Controller::Oneway,
+        Controller::PdWeak,
+        Controller::PdStrong,
+        Controller::Pliant,
+    ];
+
+    /// The lower-kebab name used in configs and on the command line (`"pd-weak"`).
+    pub const fn name(self) -> &'static str {
+        match self {
+            Controller::Oneway => "oneway",
+            Controller::PdWeak => "pd-weak",
+            Controller::PdStrong => "pd-strong",
+            Controller::Pliant => "pliant",
+        }
+    }
+
+    /// Parses a lower-kebab name (`"pliant"`); case-insensitive.
+    pub fn from_name(name: &str) -> Option<Controller> {
+        Self::ALL
+            .into_iter()
+            .find(|c| c.name().eq_ignore_ascii_case(name))
+    }
+
+    /// Whether this controller runs the tracking simulation.
+    pub const fn uses_feedforward(self) -> bool {
+        matches!(self, Controller::Pliant)
+    }
+}
+
+impl std::fmt::Display for Controller {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// Joint gain rule of eq. 5–6: `P_i = max(P_ratio · I_i, P_min)`, `D_i = 2·sqrt(P_i · I_i)`.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct GainRule {
+    /// `P_ratio` in 1/s² (stiffness per unit subtree inertia).
+    pub p_ratio: f32,
+    /// `P_min` in N·m/rad.
+    pub p_min: f32,
+}
+
+/// Root (hips) PD on world position and orientation, eq. 2–3.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct RootGains {
+    /// `P_wf`, N/m.
+    pub linear_p: f32,
+    /// `D_wf`, N·s/m.
+    pub linear_d: f32,
+    /// `P_wt`, N·m/rad.
+    pub angular_p: f32,
+    /// `D_wt`, N·m·s/rad.
+    pub angular_d: f32,
+}
+
+impl RootGains {
+    /// All four gains multiplied by `factor`.
+    pub fn scaled(self, factor: f32) -> Self {
+        Self {
+            linear_p: self.linear_p * factor,
+            linear_d: self.linear_d * factor,
+            angular_p: self.angular_p * factor,
+            angular_d: self.angular_d * factor,
+        }
+    }
+}
+
+/// How the body model is built from an avatar.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct BodyConfig {
+    /// Total mass of the simulated body, kg (paper: 50).
+    pub total_mass_kg: f32,
+    /// Friction coefficient of the avatar's colliders.
+    pub friction: f32,
+    /// Restitution of the avatar's colliders.
+    pub restitution: f32,
+}
+
+impl Default for BodyConfig {
+    fn default() -> Self {
+        Self {
+            total_mass_kg: 50.0,
+            friction: 0.6,
+            restitution: 0.0,
+        }
+    }
+}
+
+/// Everything about one avatar's simulation. `Default` = the paper.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct SimConfig {
+    /// Body model (mass, surface).
+    pub body: BodyConfig,
+    /// Main-sim joint gains of PD-WEAK and PLIANT (paper: P_ratio 30, P_min 10).
+    pub weak: GainRule,
+    /// Joint gains of PD-STRONG (paper: P_ratio 2100, P_min 10).
+    pub strong: GainRule,
+    /// Root PD of the main sim (paper: 50000 / 5000, 5000 / 500).
+    pub root: RootGains,
+    /// Factor on the weak gains (P and D, joints and root) in the tracking sim (paper: 1000).
+    pub tracking_gain_factor: f32,
+    /// Tracking-sim damping: `false` (paper) multiplies D by `tracking_gain_factor` like P;
+    /// `true` re-applies eq. 6 to the multiplied stiffness (critical damping,
+    /// D ×sqrt(factor)). The paper's choice is ζ ≈ 32: a velocity servo that corrects
+    /// position errors with time constant D/P (0.14 s at the elbow).
+    pub tracking_critical_damping: bool,
+    /// Also feed the tracking sim's root force/torque forward (the paper only names the
+    /// joints; the root's share keeps the stiff root PD from lagging under fast root motion).
+    pub feedforward_root: bool,
+    /// Initial stiffness multiplier of the main sim's PD gains (paper: 1..9).
+    pub k_stiff: f32,
+    /// Extra position/orientation PD pulling feet and shanks to the input (paper §5, hug).
+    pub foot_pinning: Option<RootGains>,
+    /// Collisions between the avatar's own bodies (paper: off).
+    pub self_collision: bool,
+    /// Seconds over which a switch to ONEWAY blends the simulated pose into the input.
+    pub switch_blend_s: f32,
+    /// Input handling and blow-up limits.
+    pub limits: Limits,
+}
+
+impl Default for SimConfig {
+    fn default() -> Self {
+        Self {
+            body: BodyConfig::default(),
+            weak: GainRule {
+                p_ratio: 30.0,
+                p_min: 10.0,
+            },
+            strong: GainRule {
+                p_ratio: 2100.0,
+                p_min: 10.0,
+            },
+            root: RootGains {
+                linear_p: 50_000.0,
+                linear_d: 5_000.0,
+                angular_p: 5_000.0,
+                angular_d: 500.0,
+            },
+            tracking_gain_factor: 1000.0,
+            tracking_critical_damping: false,
+            feedforward_root: true,
+            k_stiff: 1.0,
+            foot_pinning: None,
+            self_collision: false,
+            switch_blend_s: 0.25,
+            limits: Limits::default(),
+        }
+    }
+}
+
+/// Sanity limits for inputs and for detecting a blown-up simulation.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct Limits {
+    /// Fastest believable hips motion between two targets, m/s; faster jumps are clamped.
+    pub max_root_speed: f32,
+    /// Largest accepted target angular speed of a joint, rad/s (clamped beyond).
+    pub max_joint_speed: f32,
+    /// How long the last target is extrapolated with its velocity before it is held, s.
+    pub max_extrapolation_s: f32,
+    /// A body faster than this (m/s) counts as blown up and resets the avatar.
+    pub blowup_speed: f32,
+    /// A body spinning faster than this (rad/s) counts as blown up.
+    pub blowup_angular_speed: f32,
+    /// A body farther than this from its input pose (m) counts as blown up.
+    pub blowup_distance: f32,
+}
+
+impl Default for Limits {
+    fn default() -> Self {
+        Self {
+            max_root_speed: 15.0,
+            max_joint_speed: 60.0,
+            max_extrapolation_s: 0.1,
+            blowup_speed: 60.0,
+            blowup_angular_speed: 400.0,
+            blowup_distance: 5.0,
+        }
+    }
+}
+
+/// Per-avatar settings given to [`crate::World::add_avatar`].
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, Default)]
+#[serde(default)]
+pub struct AvatarConfig {
+    /// Initial controller.
+    pub controller: Controller,
+    /// The simulation parameters.
+    pub sim: SimConfig,
+    /// Where the hips start; `None` = the skeleton's rest position.
+    pub start_hips_position: Option<glam::Vec3>,
+}
+
+/// World-wide settings given to [`crate::World::new`].
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct WorldConfig {
+    /// Fixed physics rate, Hz.
+    pub rate_hz: f32,
+    /// Gravity on objects (never on avatars), m/s².
+    pub gravity: glam::Vec3,
+    /// Whether there is a floor at y = 0.
+    pub floor: bool,
+    /// PGS iterations of the main world (contacts, joints, springs).
+    pub main_pgs_iterations: usize,
+    /// PGS iterations of each tracking world (joints only).
+    pub tracking_pgs_iterations: usize,
+    /// Hard cap on live gift objects; the oldest is removed first.
+    pub max_gifts: usize,
+    /// Gifts below this height (m) are despawned.
+    pub despawn_below_y: f32,
+    /// Gifts farther than this from the origin (m) are despawned.
+    pub despawn_distance: f32,
+    /// A contact between a gift and an avatar bone that transfers at least this impulse
+    /// (N·s) in one step starts a hit event.
+    pub hit_min_impulse: f32,
+    /// Most fixed steps one [`crate::World::advance`] call runs (the rest of the time is
+    /// dropped so a stall cannot snowball).
+    pub max_steps_per_advance: usize,
+}
+
+impl Default for WorldConfig {
+    fn default() -> Self {
+        Self {
+            rate_hz: 120.0,
+            gravity: glam::Vec3::new(0.0, -9.81, 0.0),
+            floor: true,
+            main_pgs_iterations: 16,
+            tracking_pgs_iterations: 64,
+            max_gifts: 200,
+            despawn_below_y: -5.0,
+            despawn_distance: 100.0,
+            hit_min_impulse: 0.05,
+            max_steps_per_advance: 16,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn controller_names_round_trip_through_serde() {
+        for c in Controller::ALL {
+            let json = serde_json::to_string(&c).expect("serialize");
+            assert_eq!(json, format!("\"{}\"", c.name()));
+            let back: Controller = serde_json::from_str(&json).expect("deserialize");
+            assert_eq!(back, c);
+            assert_eq!(Controller::from_name(c.name()), Some(c));
+        }
+        assert_eq!(
+            Controller::from_name("PD-STRONG"),
+            Some(Controller::PdStrong)
+        );
+    }
+
+    #[test]
+    fn defaults_are_the_papers_and_a_partial_config_fills_in() {
+        let c: SimConfig = serde_json::from_str(r#"{"k_stiff": 9.0}"#).expect("parse");
+        assert_eq!(c.k_stiff, 9.0);
+        assert_eq!(c.weak.p_ratio, 30.0);
+        assert_eq!(c.strong.p_ratio, 2100.0);
+        assert_eq!(c.root.linear_p, 50_000.0);
+        assert_eq!(c.root.angular_d, 500.0);
+        assert_eq!(c.tracking_gain_factor, 1000.0);
+        assert_eq!(c.body.total_mass_kg, 50.0);
+    }
+}

@@ -1,0 +1,327 @@
+//! One avatar's body instantiated in a rapier world: a dynamic rigid body per part, impulse
+//! ball joints with implicit (ForceBased) angular motors, and the root PD as a 6-DoF motor
+//! joint to a fixed anchor. Used by both the tracking and the main simulation.
+//!
+//! Full quaternion targets are driven by rewriting each joint's parent-side frame every step
+//! to `anchor · R_goal`, so the motor's goal is always the identity (target 0) and its target
+//! velocity is `R_goal⁻¹ · ω_goal` (physics-rapier.md, "Per-axis error and full 3-D targets").
+
+use glam::{Quat, Vec3};
+use pliant_avatar::RigidTransform;
+use rapier3d::prelude::{
+    GenericJointBuilder, ImpulseJointHandle, InteractionGroups, JointAxesMask, JointAxis,
+    MassProperties, MotorModel, PhysicsWorld, Pose, RigidBodyBuilder, RigidBodyHandle,
+    RigidBodyType,
+};
+
+use crate::body::BodyModel;
+use crate::body::gains::PdGains;
+use crate::config::RootGains;
+use crate::kinematics::DriveTargets;
+
+const ANGULAR: [JointAxis; 3] = [JointAxis::AngX, JointAxis::AngY, JointAxis::AngZ];
+const LINEAR: [JointAxis; 3] = [JointAxis::LinX, JointAxis::LinY, JointAxis::LinZ];
+
+/// How the rig's colliders are set up (main simulation only).
+#[derive(Clone, Copy, Debug)]
+pub struct ColliderSetup {
+    /// Collision groups of every part.
+    pub groups: InteractionGroups,
+    /// Friction coefficient.
+    pub friction: f32,
+    /// Restitution.
+    pub restitution: f32,
+    /// Tag stored in each collider's `user_data` (the part index is added in the low bits).
+    pub user_data_base: u128,
+}
+
+/// Torques and forces a rig's drives exerted during the last step.
+#[derive(Clone, Debug, PartialEq, Default)]
+pub struct DriveWrenches {
+    /// Torque each joint's PD exerted on its child part, in the parent part's frame, N·m
+    /// (the parent got the opposite). Entry 0 (hips) is zero.
+    pub joint_torque_in_parent: Vec<Vec3>,
+    /// Force the root PD exerted on the hips at the hips joint, world, N.
+    pub root_force: Vec3,
+    /// Torque the root PD exerted on the hips, world, N·m.
+    pub root_torque: Vec3,
+}
+
+/// Handles of one avatar's bodies and joints in a world.
+#[derive(Clone, Debug)]
+pub struct Rig {
+    /// Body per part.
+    pub bodies: Vec<RigidBodyHandle>,
+    /// Joint to the parent per part (`None` for the hips).
+    pub joints: Vec<Option<ImpulseJointHandle>>,
+    /// The fixed body the root PD pulls against.
+    pub anchor: RigidBodyHandle,
+    /// The root PD joint (anchor → hips).
+    pub root_joint: ImpulseJointHandle,
+    /// Goal rotations written into the joint frames by the last [`Rig::drive`] (the frame
+    /// the last motor impulses are expressed in).
+    last_goal: Vec<Quat>,
+}
+
+impl Rig {
+    /// Inserts the avatar's bodies at the given part transforms and velocities.
+    pub fn insert(
+        world: &mut PhysicsWorld,
+        model: &BodyModel,
+        transforms: &[RigidTransform],
+        velocities: &[(Vec3, Vec3)],
+        colliders: Option<ColliderSetup>,
+    ) -> Rig {
+        let mut bodies = Vec::with_capacity(model.parts().len());
+        for (k, part) in model.parts().iter().enumerate() {
+            let mass = MassProperties::with_inertia_matrix(
+                part.inertia.com,
+                part.mass,
+                part.inertia.inertia,
+            );
+            let t = transforms[k];
+            let body = RigidBodyBuilder::dynamic()
+                .pose(Pose::from_parts(t.translation, t.rotation))
+                .additional_mass_properties(mass)
+                .gravity_scale(0.0)
+                .can_sleep(false)
+                .gyroscopic_forces_enabled(false)
+                .allow_fast_rotation(true)
+                .build();
+            let handle = world.insert_body(body);
+            bodies.push(handle);
+            if let Some(setup) = colliders {
+                let collider = part
+                    .shape
+                    .collider()
+                    .collision_groups(setup.groups)
+                    .friction(setup.friction)
+                    .restitution(setup.restitution)
+                    .user_data(setup.user_data_base | k as u128);
+                world.insert_collider(collider, Some(handle));
+            }
+        }
+        let mut joints = Vec::with_capacity(model.parts().len());
+        for (k, part) in model.parts().iter().enumerate() {
+            joints.push(part.parent.map(|p| {
+                let anchor = part.joint_in_world - model.parts()[p].joint_in_world;
+                let mut joint = GenericJointBuilder::new(JointAxesMask::LOCKED_SPHERICAL_AXES)
+                    .local_anchor1(anchor)
+                    .local_anchor2(Vec3::ZERO)
+                    .contacts_enabled(false);
+                for axis in ANGULAR {
+                    joint = joint
+                        .motor_model(axis, MotorModel::ForceBased)
+                        .set_motor(axis, 0.0, 0.0, 0.0, 0.0);
+                }
+                world.insert_impulse_joint(bodies[p], bodies[k], joint)
+            }));
+        }
+        let anchor = world.insert_body(RigidBodyBuilder::fixed());
+        let mut root = GenericJointBuilder::new(JointAxesMask::empty())
+            .local_frame1(Pose::from_parts(
+                transforms[0].translation,
+                transforms[0].rotation,
+            ))
+            .contacts_enabled(false);
+        for axis in LINEAR.into_iter().chain(ANGULAR) {
+            root = root
+                .motor_model(axis, MotorModel::ForceBased)
+                .set_motor(axis, 0.0, 0.0, 0.0, 0.0);
+        }
+        let root_joint = world.insert_impulse_joint(anchor, bodies[0], root);
+        let mut rig = Rig {
+            bodies,
+            joints,
+            anchor,
+            root_joint,
+            last_goal: vec![Quat::IDENTITY; model.parts().len()],
+        };
+        rig.teleport(world, model, transforms, velocities);
+        rig
+    }
+
+    /// Puts every part at a transform with a velocity (joint linear velocity, angular).
+    pub fn teleport(
+        &mut self,
+        world: &mut PhysicsWorld,
+        model: &BodyModel,
+        transforms: &[RigidTransform],
+        velocities: &[(Vec3, Vec3)],
+    ) {
+        for (k, part) in model.parts().iter().enumerate() {
+            let Some(body) = world.bodies.get_mut(self.bodies[k]) else {
+                continue;
+            };
+            let t = transforms[k];
+            let (linear, angular) = velocities[k];
+            body.set_position(Pose::from_parts(t.translation, t.rotation), true);
+            body.set_linvel(linear + angular.cross(t.rotation * part.inertia.com), true);
+            body.set_angvel(angular, true);
+            body.reset_forces(false);
+            body.reset_torques(false);
+        }
+    }
+
+    /// Rewrites every joint's frame and motor to drive toward `targets` with the implicit PD
+    /// `gains[k] · factor` (joints) and `root` (hips to the world).
+    pub fn drive(
+        &mut self,
+        world: &mut PhysicsWorld,
+        targets: &DriveTargets,
+        gains: &[PdGains],
+        factor: f32,
+        root: RootGains,
+    ) {
+        for (k, joint) in self.joints.iter().enumerate() {
+            let Some(handle) = joint else { continue };
+            let Some(joint) = world.impulse_joints.get_mut(*handle, false) else {
+                continue;
+            };
+            let goal = targets.rotation[k];
+            let anchor = joint.data.local_frame1.translation;
+            joint.data.set_local_frame1(Pose::from_parts(anchor, goal));
+            let velocity_in_frame = goal.inverse() * targets.angular_velocity[k];
+            let g = gains[k].scaled(factor);
+            for (a, axis) in ANGULAR.into_iter().enumerate() {
+                let m = &mut joint.data.motors[axis as usize];
+                m.target_pos = 0.0;
+                m.target_vel = velocity_in_frame[a];
+                m.stiffness = g.stiffness;
+                m.damping = g.damping;
+            }
+            self.last_goal[k] = goal;
+        }
+        if let Some(joint) = world.impulse_joints.get_mut(self.root_joint, false) {
+            let goal = targets.rotation[0];
+            joint
+                .data
+                .set_local_frame1(Pose::from_parts(targets.hips_position, goal));
+            let linear = goal.inverse() * targets.hips_velocity;
+            let angular = goal.inverse() * targets.angular_velocity[0];
+            for a in 0..3 {
+                let m = &mut joint.data.motors[LINEAR[a] as usize];
+                m.target_pos = 0.0;
+                m.target_vel = linear[a];
+                m.stiffness = root.linear_p;
+                m.damping = root.linear_d;
+                let m = &mut joint.data.motors[ANGULAR[a] as usize];
+                m.target_pos = 0.0;
+                m.target_vel = angular[a];
+                m.stiffness = root.angular_p;
+                m.damping = root.angular_d;
+            }
+            self.last_goal[0] = goal;
+        }
+    }
+
+    /// The torques the drives exerted in the last step of `dt` seconds, read from the motor
+    /// impulses (exact with one solver substep: rapier keeps the last substep's impulse).
+    pub fn read_drive_wrenches(&self, world: &PhysicsWorld, dt: f32, out: &mut DriveWrenches) {
+        let n = self.joints.len();
+        out.joint_torque_in_parent.clear();
+        out.joint_torque_in_parent.resize(n, Vec3::ZERO);
+        let inv_dt = 1.0 / dt;
+        for (k, joint) in self.joints.iter().enumerate() {
+            let Some(joint) = joint.and_then(|h| world.impulse_joints.get(h)) else {
+                continue;
+            };
+            let impulse = Vec3::from_array(ANGULAR.map(|a| joint.data.motors[a as usize].impulse));
+            // The child receives −λ about frame1's axes; frame1 = parent · R_goal.
+            out.joint_torque_in_parent[k] = self.last_goal[k] * (-impulse * inv_dt);
+        }
+        if let Some(joint) = world.impulse_joints.get(self.root_joint) {
+            let linear = Vec3::from_array(LINEAR.map(|a| joint.data.motors[a as usize].impulse));
+            let angular = Vec3::from_array(ANGULAR.map(|a| joint.data.motors[a as usize].impulse));
+            out.root_force = self.last_goal[0] * (-linear * inv_dt);
+            out.root_torque = self.last_goal[0] * (-angular * inv_dt);
+        }
+    }
+
+    /// Clears the explicit forces and torques of every part (rapier accumulates them).
+    pub fn clear_forces(&self, world: &mut PhysicsWorld) {
+        for &h in &self.bodies {
+            if let Some(body) = world.bodies.get_mut(h) {
+                body.reset_forces(false);
+                body.reset_torques(false);
+            }
+        }
+    }
+
+    /// Applies the tracking sim's drive torques as feedforward: each joint's torque as a
+    /// pair (+ on the child, − on the parent) in this world's parent orientation, and
+    /// optionally the root force/torque on the hips.
+    pub fn apply_feedforward(
+        &self,
+        world: &mut PhysicsWorld,
+        model: &BodyModel,
+        wrenches: &DriveWrenches,
+        include_root: bool,
+    ) {
+        for (k, part) in model.parts().iter().enumerate() {
+            let Some(p) = part.parent else { continue };
+            let Some(parent_rotation) = world.bodies.get(self.bodies[p]).map(|b| *b.rotation())
+            else {
+                continue;
+            };
+            let torque = parent_rotation * wrenches.joint_torque_in_parent[k];
+            if let Some(child) = world.bodies.get_mut(self.bodies[k]) {
+                child.add_torque(torque, false);
+            }
+            if let Some(parent) = world.bodies.get_mut(self.bodies[p]) {
+                parent.add_torque(-torque, false);
+            }
+        }
+        if include_root && let Some(hips) = world.bodies.get_mut(self.bodies[0]) {
+            let at = hips.translation();
+            hips.add_force_at_point(wrenches.root_force, at, false);
+            hips.add_torque(wrenches.root_torque, false);
+        }
+    }
+
+    /// Switches every part between dynamic and kinematic (position based).
+    pub fn set_kinematic(&self, world: &mut PhysicsWorld, kinematic: bool) {
+        let kind = if kinematic {
+            RigidBodyType::KinematicPositionBased
+        } else {
+            RigidBodyType::Dynamic
+        };
+        for &h in &self.bodies {
+            if let Some(body) = world.bodies.get_mut(h)
+                && body.body_type() != kind
+            {
+                body.set_body_type(kind, true);
+            }
+        }
+    }
+
+    /// Sets where the kinematic parts will be at the end of the next step.
+    pub fn set_next_kinematic(&self, world: &mut PhysicsWorld, transforms: &[RigidTransform]) {
+        for (k, &h) in self.bodies.iter().enumerate() {
+            if let Some(body) = world.bodies.get_mut(h) {
+                let t = transforms[k];
+                body.set_next_kinematic_position(Pose::from_parts(t.translation, t.rotation));
+            }
+        }
+    }
+
+    /// Current world transform of every part.
+    pub fn transforms(&self, world: &PhysicsWorld, out: &mut Vec<RigidTransform>) {
+        out.clear();
+        out.extend(self.bodies.iter().map(|&h| {
+            world
+                .bodies
+                .get(h)
+                .map(|b| RigidTransform::new(b.translation(), *b.rotation()))
+                .unwrap_or_default()
+        }));
+    }
+
+    /// Removes everything this rig inserted.
+    pub fn remove(&self, world: &mut PhysicsWorld) {
+        for &h in self.bodies.iter().rev() {
+            world.remove_body(h);
+        }
+        world.remove_body(self.anchor);
+    }
+}

@@ -1,0 +1,205 @@
+//! The tracking-torque simulation (§3.3): the avatar alone in its own world, no collisions,
+//! PD gains 1000× the main sim's, driven by the same input. The torques its implicit PDs
+//! exert each step are τ_HG, the feedforward of the main simulation.
+
+use rapier3d::prelude::{IntegrationParameters, PhysicsWorld};
+
+use crate::body::BodyModel;
+use crate::body::gains::PdGains;
+use crate::config::RootGains;
+use crate::kinematics::DriveTargets;
+use crate::rig::{DriveWrenches, Rig};
+
+/// One avatar's tracking simulation.
+pub struct TrackingSim {
+    world: PhysicsWorld,
+    rig: Rig,
+    gains: Vec<PdGains>,
+    root: RootGains,
+    dt: f32,
+    wrenches: DriveWrenches,
+}
+
+impl TrackingSim {
+    /// Builds the tracking world with the avatar at `targets`' pose and velocity.
+    ///
+    /// `gains` and `root` are the already multiplied (×1000) gains.
+    pub fn new(
+        model: &BodyModel,
+        targets: &DriveTargets,
+        gains: Vec<PdGains>,
+        root: RootGains,
+        dt: f32,
+        pgs_iterations: usize,
+    ) -> Self {
+        let mut world = PhysicsWorld::new();
+        world.gravity = glam::Vec3::ZERO;
+        world.integration_parameters = integration_parameters(dt, pgs_iterations);
+        let transforms = targets.part_transforms(model);
+        let velocities = targets.part_velocities(model, &transforms);
+        let rig = Rig::insert(&mut world, model, &transforms, &velocities, None);
+        Self {
+            world,
+            rig,
+            gains,
+            root,
+            dt,
+            wrenches: DriveWrenches::default(),
+        }
+    }
+
+    /// Puts the tracking avatar exactly at `targets` (start-up, reset, controller switch).
+    pub fn reset(&mut self, model: &BodyModel, targets: &DriveTargets) {
+        let transforms = targets.part_transforms(model);
+        let velocities = targets.part_velocities(model, &transforms);
+        self.rig
+            .teleport(&mut self.world, model, &transforms, &velocities);
+    }
+
+    /// Steps once toward `targets` and returns τ_HG: what every PD exerted during the step.
+    pub fn step(&mut self, targets: &DriveTargets) -> &DriveWrenches {
+        self.rig
+            .drive(&mut self.world, targets, &self.gains, 1.0, self.root);
+        self.world.step();
+        self.rig
+            .read_drive_wrenches(&self.world, self.dt, &mut self.wrenches);
+        &self.wrenches
+    }
+
+    /// The tracking avatar's current part transforms.
+    #[cfg(test)]
+    pub fn transforms(&self, out: &mut Vec<pliant_avatar::RigidTransform>) {
+        self.rig.transforms(&self.world, out);
+    }
+
+    /// Whether every tracking body is finite.
+    pub fn is_finite(&self) -> bool {
+        self.rig.bodies.iter().all(|&h| {
+            self.world.bodies.get(h).is_some_and(|b| {
+                b.translation().is_finite() && b.linvel().is_finite() && b.angvel().is_finite()
+            })
+        })
+    }
+}
+
+/// One substep (so the motor impulses read back are the whole step's, exactly) with
+/// `pgs_iterations` inner sweeps.
+pub fn integration_parameters(dt: f32, pgs_iterations: usize) -> IntegrationParameters {
+    IntegrationParameters {
+        dt,
+        num_solver_iterations: 1,
+        num_internal_pgs_iterations: pgs_iterations.max(1),
+        ..IntegrationParameters::default()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::avatar::tracking_root;
+    use crate::body::gains::{gains_for, tracking_gains};
+    use crate::config::{BodyConfig, SimConfig, WorldConfig};
+    use glam::Quat;
+    use pliant_avatar::{HumanoidBone, PoseVelocity, mannequin};
+
+    /// Implicit PD stability (issue 3): ×1000 gains, a 90° joint target step; the error must
+    /// fall below 1e-3 rad within 0.2 s and never grow back.
+    /// Runs 0.2 s of 90° steps at two joints; returns the per-step error per joint.
+    fn ninety_degree_steps(critical: bool) -> Vec<(HumanoidBone, Vec<f32>)> {
+        let skeleton = mannequin::skeleton();
+        let model = BodyModel::build(&skeleton, None, &BodyConfig::default()).expect("build");
+        let config = SimConfig::default();
+        let world = WorldConfig::default();
+        let dt = 1.0 / world.rate_hz;
+        let factor = config.tracking_gain_factor;
+        let weak = gains_for(&model, config.weak);
+        let gains = tracking_gains(&weak, &model, factor, critical);
+        let rest = skeleton.rest_pose();
+        let still = PoseVelocity::default();
+        let start = DriveTargets::from_pose(&model, &rest, &still);
+        let mut sim = TrackingSim::new(
+            &model,
+            &start,
+            gains,
+            tracking_root(config.root, factor, critical),
+            dt,
+            world.tracking_pgs_iterations,
+        );
+        let mut out = Vec::new();
+        for (bone, goal) in [
+            (
+                HumanoidBone::RightLowerArm,
+                Quat::from_rotation_y(std::f32::consts::FRAC_PI_2),
+            ),
+            (
+                HumanoidBone::LeftUpperLeg,
+                Quat::from_rotation_x(-std::f32::consts::FRAC_PI_2),
+            ),
+        ] {
+            let mut pose = rest.clone();
+            pose.set_rotation(bone, goal);
+            let targets = DriveTargets::from_pose(&model, &pose, &still);
+            sim.reset(&model, &start);
+            let k = model.part_of(bone).expect("part");
+            let parent = model.parts()[k].parent.expect("parent");
+            let mut errors = Vec::new();
+            let mut transforms = Vec::new();
+            let steps = (0.2 / dt).round() as usize;
+            for _ in 0..steps {
+                sim.step(&targets);
+                sim.transforms(&mut transforms);
+                let local = transforms[parent].rotation.inverse() * transforms[k].rotation;
+                errors.push(local.angle_between(goal));
+            }
+            for (j, t) in transforms.iter().enumerate() {
+                assert!(
+                    t.translation.is_finite() && t.rotation.is_finite(),
+                    "part {j}"
+                );
+            }
+            out.push((bone, errors));
+        }
+        out
+    }
+
+    /// Implicit PD stability (issue 3): ×1000 gains and a 90° target step: the error never
+    /// grows and, critically damped, is below 1e-3 rad after 0.2 s.
+    #[test]
+    fn a_ninety_degree_step_with_thousandfold_gains_settles_without_oscillation() {
+        for (bone, errors) in ninety_degree_steps(true) {
+            let last = errors[errors.len() - 1];
+            assert!(
+                last < 1e-3,
+                "{bone}: error after 0.2 s {last} rad ({errors:?})"
+            );
+            // No oscillation growth: once below 1°, it never climbs back above it.
+            let settled = errors.iter().position(|&e| e < 0.0175).expect("settles");
+            assert!(
+                errors[settled..].iter().all(|&e| e < 0.0175),
+                "{bone}: {errors:?}"
+            );
+            assert!(
+                errors
+                    .iter()
+                    .all(|&e| e <= std::f32::consts::FRAC_PI_2 + 1e-3)
+            );
+        }
+    }
+
+    /// With the paper's D ×1000 (ζ ≈ 32) the same step decays monotonically with the
+    /// overdamped time constant D/P; 0.2 s is not enough for 1e-3 rad (see README).
+    #[test]
+    fn the_papers_overdamped_tracking_gains_decay_monotonically() {
+        for (bone, errors) in ninety_degree_steps(false) {
+            assert!(
+                errors.windows(2).all(|w| w[1] <= w[0] + 1e-5),
+                "{bone}: {errors:?}"
+            );
+            let last = errors[errors.len() - 1];
+            assert!(
+                last < 0.7 * std::f32::consts::FRAC_PI_2 && last > 1e-3,
+                "{bone}: {last}"
+            );
+        }
+    }
+}
