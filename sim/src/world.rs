@@ -111,6 +111,10 @@ impl World {
             Vec3::new(0.0, -9.81, 0.0)
         };
         main.integration_parameters = integration_parameters(dt, config.main_pgs_iterations);
+        // Warm-start the joint rows from the last step's impulses: with 16 PGS sweeps a cold
+        // start leaves a stiff (k_stiff 9) chain stuck a few cm off its goal for good after a
+        // hit (README, "Contact"); warm-started, the impulses converge across steps.
+        main.integration_parameters.warmstart_joints = true;
         let world_anchor = main.insert_body(RigidBodyBuilder::fixed());
         let mut world = World {
             config,

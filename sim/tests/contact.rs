@@ -82,12 +82,14 @@ fn a_heavy_cube_moves_the_head_under_pliant_and_not_under_oneway() {
     );
 }
 
-/// Issue 3's recovery and bracing targets. Missed with the paper's gains (see
-/// sim/README.md, "Contact"): the 10 kg cube rides on the bending neck for 0.8 s, the weak
-/// chain overshoots on the way back (≈ 9 cm 1.5 s after the peak), and k_stiff 9 only cuts
-/// the peak by ~30 % because the heavy cube keeps pushing.
+/// Issue 3's recovery and bracing targets. Missed at the shipped solver budget (see
+/// sim/README.md, "Why the two contact targets are missed"): k_stiff 9 reaches only 0.70× the
+/// relaxed peak because 16 main-sim PGS sweeps do not converge the ×9 chain (0.37× when
+/// converged, which costs > 200 µs per dual step); the 1.5 s recovery depends on when the
+/// 10 kg cube, resting on the back bent to about its friction angle, slips off (0.7 cm to
+/// 46 cm across solver settings), plus ~2 cm of solver-induced overshoot at PGS 16.
 #[test]
-#[ignore = "paper target missed; measured numbers and cause in sim/README.md"]
+#[ignore = "main-sim PGS 16 too unconverged for k_stiff 9; recovery set by the cube slipping off the bent back: sim/README.md"]
 fn the_head_recovers_within_2_cm_and_k_stiff_9_halves_the_hit() {
     let pliant10 = head_hit(Controller::Pliant, 10.0, 1.0);
     let braced10 = head_hit(Controller::Pliant, 10.0, 9.0);

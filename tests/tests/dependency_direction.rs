@@ -34,6 +34,10 @@ fn crates_depend_one_way() {
         ("sim", &["pliant-avatar"]),
         ("input", &["pliant-avatar"]),
         ("render", &["pliant-avatar"]),
+        (
+            "eval",
+            &["pliant-avatar", "pliant-ik", "pliant-sim", "pliant-render"],
+        ),
     ];
     for (dir, pliant_deps) in allowed {
         let deps = normal_dependencies(&manifest(dir));
@@ -58,7 +62,7 @@ fn layer_defining_dependencies_stay_in_their_layer() {
         ("rosc", &["input"]),
         ("hidapi", &["input"]),
     ];
-    for dir in ["avatar", "ik", "sim", "input", "render", "app"] {
+    for dir in ["avatar", "ik", "sim", "input", "render", "eval", "app"] {
         let deps = normal_dependencies(&manifest(dir));
         for (dep, owners) in rules {
             if deps.iter().any(|d| d == dep) {

@@ -1,0 +1,52 @@
+//! Runs `tracking` and `hit` on the built-in avatar and writes everything to a folder:
+//! `cargo run -p pliant-eval --example eval_report -- DIR [tracking|hit|scenes]`.
+
+use pliant_eval::{EvalAvatar, Methods, hit, tracking};
+
+fn main() -> Result<(), Box<dyn std::error::Error>> {
+    let mut args = std::env::args().skip(1);
+    let dir = std::path::PathBuf::from(args.next().unwrap_or_else(|| "eval-out".into()));
+    let which = args.next().unwrap_or_else(|| "all".into());
+    let avatar = pliant_avatar::Avatar::builtin_default()?;
+    let vertices = avatar.rest_vertices_by_bone();
+    let eval_avatar = EvalAvatar::new(&avatar.skeleton, Some(vertices.as_slice()));
+    if which == "all" || which == "tracking" {
+        let mut options = tracking::TrackingOptions::new(eval_avatar);
+        options.methods = Methods::All;
+        options.out_dir = Some(dir.clone());
+        if std::env::var_os("EXTRAPOLATE").is_some() {
+            options.extrapolate_input = true;
+        }
+        if let Some(rate) = std::env::var("INPUT_HZ").ok().and_then(|r| r.parse().ok()) {
+            options.input_rate_hz = Some(rate);
+        }
+        if let Some(f) = std::env::var("VEL_FILTER")
+            .ok()
+            .and_then(|r| r.parse().ok())
+        {
+            options.solver.velocity_filter_time = f;
+        }
+        if let Some(r) = std::env::var("RATE_HZ").ok().and_then(|r| r.parse().ok()) {
+            options.world.rate_hz = r;
+        }
+        if let Some(n) = std::env::var("TRACK_PGS").ok().and_then(|r| r.parse().ok()) {
+            options.world.tracking_pgs_iterations = n;
+        }
+        if std::env::var_os("CRITICAL").is_some() {
+            options.sim.tracking_critical_damping = true;
+        }
+        let report = tracking::run(&options)?;
+        eprintln!("{report}");
+        pliant_eval::write_json(&dir.join("tracking.json"), &report)?;
+    }
+    if which == "all" || which == "hit" {
+        let mut options = hit::HitOptions::new(eval_avatar);
+        options.masses_kg = vec![10.0, 1.0];
+        options.k_stiffs = vec![1.0, 9.0];
+        options.out_dir = Some(dir.clone());
+        let report = hit::run(&options)?;
+        eprintln!("{report}");
+        pliant_eval::write_json(&dir.join("hit.json"), &report)?;
+    }
+    Ok(())
+}

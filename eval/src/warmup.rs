@@ -1,0 +1,77 @@
+//! Getting avatars into an evaluation's start pose without a transient, and the one input
+//! convention every evaluation uses.
+//!
+//! Input convention: before each physics step the target handed to the simulation is the
+//! input pose *for the time the step reaches* (`world.time() + dt`). The step's PD goal is
+//! then the previous sample and its goal velocity the blend of both, exactly as a live input
+//! sampled once per physics step; the body lags the performer by that one step of input
+//! latency, which is not counted as tracking error (the reference is compared at the same
+//! time stamp). `extrapolate` switches to stamping each target with the step's start time,
+//! so the simulation extrapolates it over the step with its velocity.
+
+use pliant_avatar::{Pose, PoseVelocity};
+use pliant_sim::{AvatarId, Controller, World};
+
+use crate::error::EvalError;
+
+/// Seconds the avatars are held kinematically at the start pose (ONEWAY) so that the body
+/// jumps there at rest.
+const PLACE_S: f64 = 0.1;
+
+/// An avatar to bring to its start pose and the controller it runs afterwards.
+pub struct Start<'p> {
+    /// The avatar (added with [`Controller::Oneway`]).
+    pub id: AvatarId,
+    /// Its first input pose.
+    pub pose: &'p Pose,
+    /// The controller it runs after the warm-up.
+    pub controller: Controller,
+}
+
+/// Places every avatar at its start pose kinematically, switches each to its controller and
+/// holds the pose still for `hold_s` seconds, so recording starts from rest. Returns the
+/// world time at which the warm-up ended.
+pub fn warm_up(world: &mut World, starts: &[Start<'_>], hold_s: f64) -> Result<f64, EvalError> {
+    let still = PoseVelocity::default();
+    for s in starts {
+        if world.controller(s.id)? != Controller::Oneway {
+            world.set_controller(s.id, Controller::Oneway)?;
+        }
+    }
+    let place_steps = steps_for(world, PLACE_S);
+    for _ in 0..place_steps {
+        let t = world.time() + f64::from(world.dt());
+        for s in starts {
+            world.set_target(s.id, t, s.pose, &still);
+        }
+        world.step();
+    }
+    for s in starts {
+        world.set_controller(s.id, s.controller)?;
+    }
+    for _ in 0..steps_for(world, hold_s) {
+        let t = world.time() + f64::from(world.dt());
+        for s in starts {
+            world.set_target(s.id, t, s.pose, &still);
+        }
+        world.step();
+    }
+    Ok(world.time())
+}
+
+/// The number of physics steps in `seconds` (at least one when positive).
+pub fn steps_for(world: &World, seconds: f64) -> usize {
+    if !(seconds.is_finite() && seconds > 0.0) {
+        return 0;
+    }
+    ((seconds / f64::from(world.dt())).round() as usize).max(1)
+}
+
+/// The time stamp for a target fed before the next step (see the module docs).
+pub fn target_time(world: &World, extrapolate: bool) -> f64 {
+    if extrapolate {
+        world.time()
+    } else {
+        world.time() + f64::from(world.dt())
+    }
+}
