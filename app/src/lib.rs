@@ -3,3 +3,6 @@
 pub mod api;
 
 pub mod cli;
+pub mod gui;
+pub mod runtime;
+pub mod settings;

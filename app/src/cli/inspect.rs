@@ -25,7 +25,7 @@ pub fn run(args: &InspectArgs) -> Result<(), CliError> {
 /// Loads `default` (the built-in avatar) or a file path, as every `--avatar` option does.
 pub fn load_avatar_arg(arg: &str) -> Result<Avatar, String> {
     if arg == "default" {
-        return Avatar::from_slice(pliant_avatar::mannequin::DEFAULT_VRM).map_err(|e| format!("built-in avatar: {e}"));
+        return Avatar::builtin_default().map_err(|e| format!("built-in avatar: {e}"));
     }
     let path = PathBuf::from(arg);
     Avatar::load(&path).map_err(|e| format!("{}: {e}", path.display()))

@@ -1,8 +1,13 @@
 //! The command line: `pliant [COMMAND]`. With no command the GUI starts; each subcommand is a
 //! module here that turns a library report into text or JSON.
 
+mod bench;
+mod eval;
 mod inspect;
 mod output;
+mod probe;
+mod render;
+mod serve;
 
 use std::process::ExitCode;
 
@@ -25,6 +30,16 @@ pub struct Cli {
 pub enum Command {
     /// Print an avatar's summary (format, bones, meshes, licence ...).
     Inspect(inspect::InspectArgs),
+    /// Look at what a tracking source (VMC, BVH) delivers.
+    Probe(probe::ProbeArgs),
+    /// Measure whole-scene performance.
+    Bench(bench::BenchArgs),
+    /// Run an evaluation and report its numbers.
+    Eval(eval::EvalArgs),
+    /// Render one frame of the stream view to a PNG, headless.
+    Render(render::RenderArgs),
+    /// Run the sim, inputs and the gift API without the GUI.
+    Serve(serve::ServeArgs),
 }
 
 /// Parses the command line and runs it; errors become one line on stderr.
@@ -32,9 +47,12 @@ pub fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Some(Command::Inspect(args)) => inspect::run(&args),
-        None => Err(output::CliError::usage(
-            "the desktop app is not built yet; run `pliant --help` for the tools",
-        )),
+        Some(Command::Probe(args)) => probe::run(&args),
+        Some(Command::Bench(args)) => bench::run(&args),
+        Some(Command::Eval(args)) => eval::run(&args),
+        Some(Command::Render(args)) => render::run(&args),
+        Some(Command::Serve(args)) => serve::run(&args),
+        None => crate::gui::run(crate::gui::GuiOptions::default()).map_err(output::CliError::from),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

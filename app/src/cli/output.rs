@@ -64,3 +64,19 @@ pub fn print_report<T: serde::Serialize + fmt::Display>(
     let mut out = std::io::stdout().lock();
     writeln!(out, "{text}").map_err(CliError::usage)
 }
+
+/// Writes a report that has no text form of its own: pretty JSON, or one `key: value` line
+/// per field (nested values stay JSON).
+pub fn print_fields<T: serde::Serialize>(report: &T, json: bool) -> Result<(), CliError> {
+    let value = serde_json::to_value(report).map_err(CliError::usage)?;
+    let text = match (&value, json) {
+        (serde_json::Value::Object(fields), false) => fields
+            .iter()
+            .map(|(k, v)| format!("{k}: {v}"))
+            .collect::<Vec<_>>()
+            .join("\n"),
+        _ => serde_json::to_string_pretty(&value).map_err(CliError::usage)?,
+    };
+    let mut out = std::io::stdout().lock();
+    writeln!(out, "{text}").map_err(CliError::usage)
+}

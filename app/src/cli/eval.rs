@@ -1,0 +1,147 @@
+//! `pliant eval ...`: the project's measured evaluations.
+
+use std::path::PathBuf;
+
+use pliant_eval::{EvalAvatar, Methods, hit, tracking};
+
+use super::inspect::load_avatar_arg;
+use super::output::{CliError, print_fields, print_report};
+
+/// Arguments of `pliant eval`.
+#[derive(Debug, clap::Args)]
+pub struct EvalArgs {
+    /// Which evaluation to run.
+    #[command(subcommand)]
+    pub which: EvalWhich,
+}
+
+/// The evaluations.
+#[derive(Debug, clap::Subcommand)]
+pub enum EvalWhich {
+    /// The IK on the built-in scripted motions: reach errors, solve time, elbow/knee flips.
+    Ik {
+        /// Print JSON instead of text.
+        #[arg(long)]
+        json: bool,
+    },
+    /// The paper's tracking test (Fig. 7–8): the right hand sweeps at 5 m/s.
+    Tracking {
+        /// Method, avatar, output folder, JSON.
+        #[command(flatten)]
+        common: CommonEvalArgs,
+    },
+    /// The paper's hit test (§4.4): a cube flies into the avatar under a static pose.
+    Hit {
+        /// Method, avatar, output folder, JSON.
+        #[command(flatten)]
+        common: CommonEvalArgs,
+        /// Cube mass in kg; several comma-separated (e.g. `10,1`).
+        #[arg(long, default_value = "10")]
+        mass: String,
+        /// Cube speed, m/s.
+        #[arg(long, default_value_t = 4.1)]
+        speed: f32,
+        /// Where the cube hits: head-back, head-front, head-side, chest, back.
+        #[arg(long, default_value = "head-back")]
+        target: String,
+        /// k_stiff of the hit avatar; several comma-separated (e.g. `1,9`).
+        #[arg(long, default_value = "1")]
+        kstiff: String,
+    },
+}
+
+/// Options every physics evaluation shares.
+#[derive(Debug, clap::Args)]
+pub struct CommonEvalArgs {
+    /// `oneway`, `pd-weak`, `pd-strong`, `pliant` or `all`.
+    #[arg(long, default_value = "all")]
+    pub method: String,
+    /// A `.vrm`/`.glb` file, or `default` for the built-in avatar.
+    #[arg(long, default_value = "default")]
+    pub avatar: String,
+    /// Folder for the CSV and PNG files (created if missing); none are written without it.
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Print JSON instead of text.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// Runs the evaluation and prints its report.
+pub fn run(args: &EvalArgs) -> Result<(), CliError> {
+    match &args.which {
+        EvalWhich::Ik { json } => print_fields(&pliant_ik::eval::run(), *json),
+        EvalWhich::Tracking { common } => {
+            let avatar = load_avatar_arg(&common.avatar).map_err(CliError::unusable)?;
+            let vertices = avatar.rest_vertices_by_bone();
+            let mut options = tracking::TrackingOptions::new(EvalAvatar::new(
+                &avatar.skeleton,
+                Some(vertices.as_slice()),
+            ));
+            options.methods = parse_methods(&common.method)?;
+            options.out_dir = common.out.clone();
+            let report = tracking::run(&options).map_err(CliError::usage)?;
+            print_report(&report, common.json)
+        }
+        EvalWhich::Hit {
+            common,
+            mass,
+            speed,
+            target,
+            kstiff,
+        } => {
+            let avatar = load_avatar_arg(&common.avatar).map_err(CliError::unusable)?;
+            let vertices = avatar.rest_vertices_by_bone();
+            let mut options =
+                hit::HitOptions::new(EvalAvatar::new(&avatar.skeleton, Some(vertices.as_slice())));
+            options.methods = parse_methods(&common.method)?;
+            options.out_dir = common.out.clone();
+            options.masses_kg = parse_list(mass, "--mass", 0.01..=100_000.0)?;
+            options.k_stiffs = parse_list(kstiff, "--kstiff", 1.0..=9.0)?;
+            if !(speed.is_finite() && (0.0..=100.0).contains(speed)) {
+                return Err(CliError::usage(format!(
+                    "--speed {speed}: expected 0..100 m/s"
+                )));
+            }
+            options.speed_m_s = *speed;
+            options.target = hit::HitTarget::parse(target).ok_or_else(|| {
+                CliError::usage(format!(
+                    "--target {target:?}: expected head-back, head-front, head-side, chest or back"
+                ))
+            })?;
+            let report = hit::run(&options).map_err(CliError::usage)?;
+            print_report(&report, common.json)
+        }
+    }
+}
+
+fn parse_methods(name: &str) -> Result<Methods, CliError> {
+    Methods::parse(name).ok_or_else(|| {
+        CliError::usage(format!(
+            "--method {name:?}: expected oneway, pd-weak, pd-strong, pliant or all"
+        ))
+    })
+}
+
+/// A comma-separated list of numbers inside `range`.
+fn parse_list(
+    text: &str,
+    flag: &str,
+    range: std::ops::RangeInclusive<f32>,
+) -> Result<Vec<f32>, CliError> {
+    text.split(',')
+        .map(|v| {
+            v.trim()
+                .parse::<f32>()
+                .ok()
+                .filter(|x| range.contains(x))
+                .ok_or_else(|| {
+                    CliError::usage(format!(
+                        "{flag} {text:?}: expected numbers in {}..{}, comma-separated",
+                        range.start(),
+                        range.end()
+                    ))
+                })
+        })
+        .collect()
+}

@@ -1,0 +1,197 @@
+//! Input panel, per performer: the source (scripted motion, VMC port with status and
+//! packets/s, BVH or recording with play/pause/scrub/loop), calibration, recording; and the
+//! HID devices the machine has, with a live trigger bar for the one opened.
+
+use pliant_ik::motions::Motion;
+use pliant_input::hid::{HidDeviceInfo, HidSource, list_devices};
+use pliant_input::{Liveness, SourceClock};
+
+use super::{PanelCx, slot_title};
+use crate::gui::command::{FilePurpose, UiCommand};
+use crate::runtime::{Command, Playback};
+use crate::settings::SourceSetting;
+
+/// The Input panel.
+#[derive(Default)]
+pub struct InputPanel {
+    vmc_port: [u16; 2],
+    hid_devices: Option<Result<Vec<HidDeviceInfo>, String>>,
+    hid_open: Option<HidSource>,
+    hid_error: Option<String>,
+}
+
+impl std::fmt::Debug for InputPanel {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("InputPanel").finish_non_exhaustive()
+    }
+}
+
+impl InputPanel {
+    /// Draws the panel.
+    pub fn ui(&mut self, ui: &mut egui::Ui, cx: &mut PanelCx<'_>) {
+        for slot in 0..cx.slots() {
+            ui.push_id(slot, |ui| self.slot_ui(ui, cx, slot));
+            ui.separator();
+        }
+        self.hid_ui(ui);
+    }
+
+    fn slot_ui(&mut self, ui: &mut egui::Ui, cx: &mut PanelCx<'_>, slot: usize) {
+        ui.heading(slot_title(slot));
+        if self.vmc_port[slot] == 0 {
+            self.vmc_port[slot] = if slot == 0 { 39539 } else { 39540 };
+        }
+        if let Some(view) = cx.avatar_view(slot).cloned() {
+            let status = match view.source.liveness {
+                Liveness::Live => "receiving".to_owned(),
+                Liveness::NeverSeen => "waiting for data".to_owned(),
+                Liveness::Lost { silent_for } => format!("lost ({silent_for:.1} s silent)"),
+            };
+            ui.label(format!("Source: {} — {status}", view.source.description));
+            if view.source.packets_per_s > 0.0 {
+                ui.label(format!("{:.0} packets/s", view.source.packets_per_s));
+            }
+            if let Some(trigger) = view.trigger {
+                ui.add(egui::ProgressBar::new(trigger).text(format!("trigger {trigger:.2}")));
+            }
+            if let Some(playback) = view.source.playback {
+                ui.horizontal(|ui| {
+                    let label = if playback.playing { "Pause" } else { "Play" };
+                    if ui.button(label).clicked() {
+                        let action = if playback.playing {
+                            Playback::Pause
+                        } else {
+                            Playback::Play
+                        };
+                        cx.send(Command::Playback(slot, action));
+                    }
+                    let mut looping = playback.looping;
+                    if ui.checkbox(&mut looping, "Loop").changed() {
+                        cx.send(Command::Playback(slot, Playback::Loop(looping)));
+                    }
+                });
+                let mut position = playback.position_s;
+                let slider = egui::Slider::new(&mut position, 0.0..=playback.duration_s.max(0.01))
+                    .suffix(" s")
+                    .text("position");
+                if ui.add(slider).changed() {
+                    cx.send(Command::Playback(slot, Playback::Seek(position)));
+                }
+            }
+            ui.horizontal(|ui| {
+                if ui
+                    .button("Calibrate (T-pose)")
+                    .on_hover_text("Stand in a T-pose: scales the input to the avatar")
+                    .clicked()
+                {
+                    cx.send(Command::Calibrate(slot));
+                }
+                if view.source.recording {
+                    if ui.button("Stop recording").clicked() {
+                        cx.send(Command::StopRecording(slot));
+                    }
+                } else if ui.button("Record input…").clicked() {
+                    cx.send(UiCommand::PickFile(FilePurpose::RecordTo(slot)));
+                }
+            });
+            if (view.source.scale - 1.0).abs() > 1e-3 {
+                ui.label(format!("Calibration scale {:.3}", view.source.scale));
+            }
+        }
+        ui.label("Scripted demo motions");
+        ui.horizontal_wrapped(|ui| {
+            for motion in Motion::ALL {
+                if ui.button(motion.name()).clicked() {
+                    self.set_source(cx, slot, SourceSetting::Scripted { motion });
+                }
+            }
+        });
+        ui.horizontal(|ui| {
+            ui.label("VMC port");
+            ui.add(egui::DragValue::new(&mut self.vmc_port[slot]).range(1..=65535));
+            if ui.button("Listen").clicked() {
+                let port = self.vmc_port[slot];
+                self.set_source(cx, slot, SourceSetting::Vmc { port });
+            }
+        });
+        ui.horizontal(|ui| {
+            if ui.button("Play BVH…").clicked() {
+                cx.send(UiCommand::PickFile(FilePurpose::Bvh(slot)));
+            }
+            if ui.button("Play recording…").clicked() {
+                cx.send(UiCommand::PickFile(FilePurpose::Recording(slot)));
+            }
+            if ui.button("Stand still").clicked() {
+                self.set_source(cx, slot, SourceSetting::Idle);
+            }
+        });
+    }
+
+    fn set_source(&mut self, cx: &mut PanelCx<'_>, slot: usize, setting: SourceSetting) {
+        if slot == 0 {
+            cx.settings.avatar.source = setting.clone();
+        } else if let Some(second) = &mut cx.settings.second_avatar {
+            second.source = setting.clone();
+        }
+        cx.send(Command::SetSource(slot, setting));
+        cx.send(UiCommand::SaveSettings);
+    }
+
+    fn hid_ui(&mut self, ui: &mut egui::Ui) {
+        ui.heading("HID devices");
+        if ui.button("Scan HID devices").clicked() {
+            self.hid_devices = Some(list_devices().map_err(|e| e.to_string()));
+        }
+        match &self.hid_devices {
+            None => {}
+            Some(Err(e)) => {
+                ui.colored_label(egui::Color32::from_rgb(230, 80, 80), e);
+            }
+            Some(Ok(devices)) if devices.is_empty() => {
+                ui.label("No HID devices visible (check udev permissions).");
+            }
+            Some(Ok(devices)) => {
+                let mut open = None;
+                for device in devices {
+                    ui.horizontal(|ui| {
+                        let name = device.product.clone().unwrap_or_else(|| {
+                            format!("{:04x}:{:04x}", device.vendor_id, device.product_id)
+                        });
+                        match device.model {
+                            Some(model) => {
+                                ui.label(format!("{name} ({model:?})"));
+                                if ui.button("Open").clicked() {
+                                    open = Some(device.clone());
+                                }
+                            }
+                            None => {
+                                ui.label(format!("{name} (no decoder)"));
+                            }
+                        }
+                    });
+                }
+                if let Some(device) = open {
+                    self.hid_open = None;
+                    match HidSource::open(&device, SourceClock::start()) {
+                        Ok(source) => {
+                            self.hid_open = Some(source);
+                            self.hid_error = None;
+                        }
+                        Err(e) => self.hid_error = Some(e.to_string()),
+                    }
+                }
+            }
+        }
+        if let Some(e) = &self.hid_error {
+            ui.colored_label(egui::Color32::from_rgb(230, 80, 80), e);
+        }
+        if let Some(source) = &self.hid_open {
+            let frame = source.frame().unwrap_or_default();
+            for (hand, analog) in [("left", frame.left), ("right", frame.right)] {
+                let value = analog.trigger.unwrap_or(0.0);
+                ui.add(egui::ProgressBar::new(value).text(format!("{hand} trigger {value:.2}")));
+            }
+            ui.ctx().request_repaint();
+        }
+    }
+}

@@ -1,0 +1,100 @@
+//! The one command type every surface becomes: control-window panels, hotkeys, the command
+//! line and gift API requests. The sim thread applies them in one place
+//! (`SimLoop::apply`), between steps.
+
+use std::net::SocketAddr;
+use std::path::PathBuf;
+use std::sync::Arc;
+
+use pliant_avatar::Avatar;
+use pliant_sim::{Controller, SimConfig};
+
+use crate::api::{ApiCommand, ThrowOrder};
+use crate::settings::SourceSetting;
+
+/// Which avatar slot a command is about: 0 = the first performer, 1 = the second.
+pub type Slot = usize;
+
+/// A playback action on a file source (BVH or recording).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Playback {
+    /// Resume.
+    Play,
+    /// Pause (the avatar holds the frame).
+    Pause,
+    /// Jump to this many seconds from the start.
+    Seek(f64),
+    /// Loop at the end, or hold the last frame.
+    Loop(bool),
+}
+
+/// The paper's falling-object scene (§4.2, 9): what falls on the head.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum FallingObject {
+    /// The 10 kg weight.
+    Weight10Kg,
+    /// A 1 kg ball.
+    Ball1Kg,
+    /// A 3 kg cube.
+    Cube3Kg,
+}
+
+/// Something to change in the running simulation.
+#[must_use = "a command does nothing until the runtime applies it"]
+#[derive(Clone, Debug)]
+pub enum Command {
+    /// Sets a slot's controller (in compare mode the ONEWAY twin stays ONEWAY).
+    SetController(Slot, Controller),
+    /// Switches slot 0 between PLIANT and ONEWAY (the hotkey).
+    ToggleMethod,
+    /// Shows ONEWAY beside the chosen method, on the same motion.
+    SetCompare(bool),
+    /// Sets a slot's k_stiff (clamped to 1..9); turns trigger control off for it.
+    SetKStiff(Slot, f32),
+    /// Changes a slot's k_stiff by this much (hotkeys).
+    NudgeKStiff(Slot, f32),
+    /// Lets the input's trigger drive k_stiff (or not).
+    SetKFromTrigger(Slot, bool),
+    /// Rebuilds a slot's body with new physics parameters.
+    SetPhysics(Slot, Box<SimConfig>),
+    /// Puts an avatar (already loaded, off the UI thread) in a slot; `None` path = built-in.
+    SetAvatar {
+        /// The slot (1 adds the second performer).
+        slot: Slot,
+        /// The avatar.
+        avatar: Arc<Avatar>,
+        /// Where it came from.
+        path: Option<PathBuf>,
+    },
+    /// Removes the second performer.
+    RemoveSecondAvatar,
+    /// Changes a slot's motion source (files are read on the sim thread's side, errors
+    /// come back as notices).
+    SetSource(Slot, SourceSetting),
+    /// Controls a file source.
+    Playback(Slot, Playback),
+    /// Scales the avatar's input to the performer from the current (T-pose) sample.
+    Calibrate(Slot),
+    /// Starts recording a slot's live input frames to a file.
+    StartRecording(Slot, PathBuf),
+    /// Stops recording.
+    StopRecording(Slot),
+    /// Throws gifts (from the app's own button: the runtime's cap applies).
+    Throw(ThrowOrder),
+    /// A request from the gift API.
+    Api(ApiCommand),
+    /// Removes every gift and cancels queued throws.
+    ClearGifts,
+    /// Sets the global cap on live gift objects.
+    SetObjectCap(u32),
+    /// Plays the falling-object scene on every avatar.
+    DropObject(FallingObject),
+    /// Starts (`Some`) or stops the VMC sender.
+    SetVmcOutput(Option<SocketAddr>),
+    /// Turns automatic blinking on or off.
+    SetAutoBlink(bool),
+    /// Toggles a held expression (hotkeys), by VRM 1.0 name.
+    ToggleExpression(Slot, String),
+    /// Stops the sim thread.
+    Shutdown,
+}

@@ -1,0 +1,180 @@
+//! `pliant serve --headless`: the sim, the inputs and the gift API with no window (tests, or
+//! a streaming PC that renders elsewhere through the VMC sender).
+
+use std::net::SocketAddr;
+use std::path::PathBuf;
+use std::time::Duration;
+
+use anyhow::Context as _;
+
+use super::{Notice, Runtime, RuntimeOptions, load_avatar};
+use crate::settings::{Settings, SourceSetting};
+
+/// Which avatar the headless server simulates.
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
+pub enum AvatarChoice {
+    /// The built-in default avatar.
+    #[default]
+    Default,
+    /// A VRM / glTF file.
+    File(PathBuf),
+}
+
+impl AvatarChoice {
+    /// `default` → [`AvatarChoice::Default`], anything else a file path (the CLI's
+    /// `--avatar FILE|default`).
+    pub fn parse(text: &str) -> Self {
+        if text.eq_ignore_ascii_case("default") {
+            AvatarChoice::Default
+        } else {
+            AvatarChoice::File(PathBuf::from(text))
+        }
+    }
+}
+
+/// Options of the headless server (clap-free; the CLI maps its flags onto these).
+#[derive(Clone, Debug)]
+pub struct ServeOptions {
+    /// The avatar.
+    pub avatar: AvatarChoice,
+    /// HTTP port (`None` = the settings' or 8787; 0 = any free port).
+    pub http_port: Option<u16>,
+    /// T.I.T.S. port (`None` = the settings' or 42069; 0 = any free port).
+    pub tits_port: Option<u16>,
+    /// Listen for VMC on this port instead of playing the demo motion.
+    pub vmc_port: Option<u16>,
+    /// Settings to start from (defaults when `None`; `serve_headless` then reads the
+    /// user's settings file if there is one).
+    pub settings: Option<Settings>,
+    /// Stop after this long (`None` = run until the process ends).
+    pub run_for: Option<Duration>,
+}
+
+impl Default for ServeOptions {
+    fn default() -> Self {
+        ServeOptions {
+            avatar: AvatarChoice::Default,
+            http_port: None,
+            tits_port: None,
+            vmc_port: None,
+            settings: None,
+            run_for: None,
+        }
+    }
+}
+
+/// A running headless server.
+#[derive(Debug)]
+pub struct HeadlessServer {
+    runtime: Runtime,
+}
+
+impl HeadlessServer {
+    /// Loads the avatar and starts the runtime with the API. Fails when the avatar cannot
+    /// be loaded or the API cannot bind (headless without its API is pointless).
+    pub fn start(options: &ServeOptions) -> anyhow::Result<HeadlessServer> {
+        let settings = options.settings.clone().unwrap_or_default();
+        let path = match &options.avatar {
+            AvatarChoice::Default => None,
+            AvatarChoice::File(path) => Some(path.as_path()),
+        };
+        let avatar = load_avatar(path).map_err(anyhow::Error::msg)?;
+        let mut runtime_options = RuntimeOptions::from_settings(&settings, avatar);
+        // No one watches a headless ONEWAY twin.
+        runtime_options.compare = false;
+        if let Some(port) = options.vmc_port {
+            runtime_options.avatar_settings.source = SourceSetting::Vmc { port };
+        }
+        let mut api = settings.api.clone();
+        if let Some(port) = options.http_port {
+            api.http_port = port;
+        }
+        if let Some(port) = options.tits_port {
+            api.tits_port = port;
+        }
+        runtime_options.api = Some(api);
+        let runtime = Runtime::start(runtime_options).context("starting the runtime")?;
+        if let Some(error) = runtime.api_error() {
+            anyhow::bail!("{error}");
+        }
+        Ok(HeadlessServer { runtime })
+    }
+
+    /// The runtime (send commands, read snapshots).
+    pub fn runtime(&self) -> &Runtime {
+        &self.runtime
+    }
+
+    /// Where the HTTP API listens.
+    pub fn http_addr(&self) -> Option<SocketAddr> {
+        self.runtime.api().map(|s| s.http_addr())
+    }
+
+    /// Where the T.I.T.S.-compatible API listens.
+    pub fn tits_addr(&self) -> Option<SocketAddr> {
+        self.runtime.api().and_then(|s| s.tits_addr())
+    }
+
+    /// Stops everything.
+    pub fn shutdown(self) {
+        self.runtime.shutdown();
+    }
+}
+
+/// Runs the headless server until `options.run_for` passes (or forever), logging notices.
+pub fn serve_headless(options: ServeOptions) -> anyhow::Result<()> {
+    let mut options = options;
+    if options.settings.is_none() {
+        options.settings = Settings::default_path()
+            .map(|path| Settings::load(&path))
+            .transpose()
+            .context("reading the settings")?;
+    }
+    let server = HeadlessServer::start(&options)?;
+    if let Some(api) = server.runtime().api() {
+        tracing::info!(
+            "gift API on http://{} (viewer page {})",
+            api.http_addr(),
+            api.viewer_url()
+        );
+        eprintln!("pliant: serving the gift API on http://{}", api.http_addr());
+        if let Some(tits) = api.tits_addr() {
+            eprintln!("pliant: T.I.T.S.-compatible API on ws://{tits}/websocket");
+        }
+        if let Some(token) = api.token() {
+            eprintln!("pliant: API token {token}");
+        }
+    }
+    let started = std::time::Instant::now();
+    loop {
+        for notice in server.runtime().drain_notices() {
+            match notice {
+                Notice::Info(text) => tracing::info!("{text}"),
+                Notice::Error(text) => tracing::warn!("{text}"),
+            }
+        }
+        if options
+            .run_for
+            .is_some_and(|limit| started.elapsed() >= limit)
+        {
+            break;
+        }
+        std::thread::sleep(Duration::from_millis(100));
+    }
+    server.shutdown();
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn avatar_choice_parses_default_and_paths() {
+        assert_eq!(AvatarChoice::parse("Default"), AvatarChoice::Default);
+        assert_eq!(
+            AvatarChoice::parse("me.vrm"),
+            AvatarChoice::File(PathBuf::from("me.vrm"))
+        );
+    }
+}

@@ -1,0 +1,239 @@
+//! The control window clicked through by label with egui_kittest, on the real runtime:
+//! switch the method, change k_stiff, drop a gift and see the object count rise, load a bad
+//! file and see the error, open the stream window; and (with a GPU adapter, lavapipe counts)
+//! the 3-D view drawn through the wgpu paint callback.
+
+use std::path::PathBuf;
+use std::time::{Duration, Instant};
+
+use egui_kittest::Harness;
+use egui_kittest::kittest::Queryable;
+use pliant_app::gui::{GuiOptions, PliantApp, STREAM_TITLE};
+use pliant_app::settings::BackgroundSetting;
+use pliant_sim::Controller;
+
+fn options(name: &str) -> GuiOptions {
+    let dir = std::env::temp_dir().join(format!("pliant-gui-{name}-{}", std::process::id()));
+    GuiOptions {
+        settings_path: Some(dir.join("settings.toml")),
+        save_settings: false,
+        api: false,
+        stream_size: Some((192, 108)),
+        background: Some(BackgroundSetting::Chroma { rgb: [0, 255, 0] }),
+        ..GuiOptions::default()
+    }
+}
+
+fn harness(name: &str) -> Harness<'static, PliantApp> {
+    let ctx = egui::Context::default();
+    let app = PliantApp::with_context(&ctx, None, options(name)).expect("the app starts");
+    Harness::builder()
+        .with_size(egui::vec2(1280.0, 800.0))
+        .build_ui_state(|ui, app: &mut PliantApp| app.control_ui(ui), app)
+}
+
+/// Steps the UI (the sim runs on its own thread) until `done` or `timeout`.
+fn step_until(
+    harness: &mut Harness<'static, PliantApp>,
+    timeout: Duration,
+    done: impl Fn(&PliantApp) -> bool,
+) -> bool {
+    let deadline = Instant::now() + timeout;
+    loop {
+        harness.step();
+        if done(harness.state()) {
+            return true;
+        }
+        if Instant::now() > deadline {
+            return false;
+        }
+        std::thread::sleep(Duration::from_millis(20));
+    }
+}
+
+fn main_avatar(app: &PliantApp) -> Option<(Controller, f32)> {
+    let snapshot = app.runtime().snapshot()?;
+    snapshot
+        .avatars
+        .iter()
+        .find(|a| a.slot == 0 && !a.twin)
+        .map(|a| (a.controller, a.k_stiff))
+}
+
+#[test]
+fn the_method_selector_switches_the_controller() {
+    let mut harness = harness("method");
+    harness.step();
+    assert_eq!(
+        main_avatar(harness.state()).map(|a| a.0),
+        Some(Controller::Pliant)
+    );
+    // First run: the default avatar beside its ONEWAY twin.
+    let snapshot = harness.state().runtime().snapshot().expect("published");
+    assert_eq!(snapshot.avatars.len(), 2);
+    assert!(
+        snapshot
+            .avatars
+            .iter()
+            .any(|a| a.twin && a.controller == Controller::Oneway)
+    );
+
+    harness.get_by_label("PD-STRONG").click();
+    assert!(step_until(&mut harness, Duration::from_secs(5), |app| {
+        main_avatar(app).map(|a| a.0) == Some(Controller::PdStrong)
+    }));
+    assert_eq!(
+        harness.state().settings().avatar.controller,
+        Controller::PdStrong
+    );
+    harness.get_by_label("ONEWAY").click();
+    assert!(step_until(&mut harness, Duration::from_secs(5), |app| {
+        main_avatar(app).map(|a| a.0) == Some(Controller::Oneway)
+    }));
+}
+
+#[test]
+fn stiffer_and_softer_change_k_stiff() {
+    let mut harness = harness("kstiff");
+    harness.step();
+    let start = main_avatar(harness.state()).expect("avatar").1;
+    assert!(
+        (start - 1.0).abs() < 1e-3,
+        "the paper's relaxed default, got {start}"
+    );
+    harness.get_by_label("Stiffer").click();
+    harness.step();
+    harness.get_by_label("Stiffer").click();
+    assert!(step_until(&mut harness, Duration::from_secs(5), |app| {
+        main_avatar(app).is_some_and(|a| (a.1 - 3.0).abs() < 1e-3)
+    }));
+    harness.get_by_label("Softer").click();
+    assert!(step_until(&mut harness, Duration::from_secs(5), |app| {
+        main_avatar(app).is_some_and(|a| (a.1 - 2.0).abs() < 1e-3)
+    }));
+    assert!(harness.query_by_label("k_stiff 2.0").is_some());
+}
+
+#[test]
+fn drop_gift_raises_the_object_count() {
+    let mut harness = harness("drop");
+    harness.step();
+    let objects = |app: &PliantApp| app.runtime().snapshot().map_or(0, |s| s.stats.objects);
+    assert_eq!(objects(harness.state()), 0);
+    harness.get_by_label("Drop gift").click();
+    assert!(
+        step_until(&mut harness, Duration::from_secs(5), |app| objects(app)
+            >= 2),
+        "a box on each avatar's head (compare mode shows two)"
+    );
+    harness.get_by_label("Clear gifts").click();
+    assert!(step_until(
+        &mut harness,
+        Duration::from_secs(5),
+        |app| objects(app) == 0
+    ));
+}
+
+#[test]
+fn a_bad_avatar_file_shows_an_error_and_keeps_running() {
+    let mut harness = harness("badfile");
+    harness.step();
+    let name_of = |app: &PliantApp| {
+        app.runtime()
+            .snapshot()
+            .and_then(|s| s.avatars.first().map(|a| a.name.clone()))
+    };
+    let before = name_of(harness.state());
+    assert!(before.is_some());
+    harness.get_by_label("Avatar").click();
+    harness.step();
+    let bad: PathBuf =
+        std::env::temp_dir().join(format!("pliant-not-an-avatar-{}.vrm", std::process::id()));
+    std::fs::write(&bad, b"<!DOCTYPE html> certainly not glTF").expect("writes");
+    let field = harness.get_by_role(egui::accesskit::Role::TextInput);
+    field.click();
+    harness.step();
+    harness
+        .get_by_role(egui::accesskit::Role::TextInput)
+        .type_text(&bad.display().to_string());
+    harness.step();
+    harness.get_by_label("Load").click();
+    assert!(step_until(&mut harness, Duration::from_secs(10), |app| app
+        .load_error(0)
+        .is_some()));
+    harness.step();
+    assert!(harness.query_by_label_contains("Could not load").is_some());
+    // The avatar in use is still the built-in one, still simulated.
+    assert_eq!(name_of(harness.state()), before);
+    let _ = std::fs::remove_file(&bad);
+}
+
+#[test]
+fn the_stream_window_opens_with_its_title() {
+    let mut harness = harness("stream");
+    harness.step();
+    assert!(harness.query_by_label(STREAM_TITLE).is_none());
+    harness.get_by_label("Open stream window").click();
+    // One frame to run the click, one for the window's sizing pass, one to show it.
+    harness.run_steps(4);
+    assert!(harness.state().stream_window_open());
+    assert!(
+        harness.query_by_label(STREAM_TITLE).is_some(),
+        "a viewport titled {STREAM_TITLE:?}"
+    );
+    harness.get_by_label("Close stream window").click();
+    harness.run_steps(4);
+    assert!(!harness.state().stream_window_open());
+}
+
+#[test]
+fn the_3d_view_draws_the_avatar_through_the_paint_callback() {
+    let gpu = pliant_render::GpuContext::headless().is_ok();
+    if !pliant_avatar::test_support::require(
+        gpu,
+        "the_3d_view_draws_the_avatar",
+        "a GPU adapter (lavapipe counts)",
+    ) {
+        return;
+    }
+    let render_state = egui_kittest::wgpu::create_render_state(
+        egui_kittest::wgpu::default_wgpu_setup(),
+        egui_wgpu::RendererOptions::PREDICTABLE,
+    );
+    let ctx = egui::Context::default();
+    let app = PliantApp::with_context(&ctx, Some(&render_state), options("gpu")).expect("starts");
+    assert!(app.has_gpu());
+    let mut harness = Harness::builder()
+        .with_size(egui::vec2(900.0, 500.0))
+        .renderer(egui_kittest::wgpu::WgpuTestRenderer::from_render_state(
+            render_state,
+        ))
+        .build_ui_state(|ui, app: &mut PliantApp| app.control_ui(ui), app);
+    harness.run_steps(3);
+    let image = harness.render().expect("renders");
+    let green = |p: &image::Rgba<u8>| p[0] < 40 && p[1] > 215 && p[2] < 40;
+    let greens: Vec<(u32, u32)> = image
+        .enumerate_pixels()
+        .filter(|(_, _, p)| green(p))
+        .map(|(x, y, _)| (x, y))
+        .collect();
+    assert!(
+        greens.len() > 2000,
+        "the chroma background is visible ({} px)",
+        greens.len()
+    );
+    let (x0, x1) = greens
+        .iter()
+        .fold((u32::MAX, 0), |(a, b), (x, _)| (a.min(*x), b.max(*x)));
+    let (y0, y1) = greens
+        .iter()
+        .fold((u32::MAX, 0), |(a, b), (_, y)| (a.min(*y), b.max(*y)));
+    let inside = image
+        .enumerate_pixels()
+        .filter(|(x, y, p)| (x0..=x1).contains(x) && (y0..=y1).contains(y) && !green(p))
+        .count();
+    assert!(
+        inside > 200,
+        "the avatar covers part of the view ({inside} px)"
+    );
+}
