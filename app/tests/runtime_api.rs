@@ -16,8 +16,10 @@ use tokio_tungstenite::tungstenite::Message;
 
 /// A headless server on free ports, with `api` changes applied to the defaults.
 fn server(api: impl FnOnce(&mut ApiConfig)) -> HeadlessServer {
-    let mut settings = Settings::default();
-    settings.api = ApiConfig::ephemeral();
+    let mut settings = Settings {
+        api: ApiConfig::ephemeral(),
+        ..Settings::default()
+    };
     api(&mut settings.api);
     settings.gifts.object_cap = 20;
     HeadlessServer::start(&ServeOptions {

@@ -50,7 +50,7 @@ fn a_dropped_weight_moves_pliant_but_not_its_oneway_twin() {
     let start: Vec<Vec3> = before.avatars.iter().map(head_in_world).collect();
     runtime.send(Command::DropObject(FallingObject::Weight10Kg));
     assert!(wait(&runtime, Duration::from_secs(2), |s| s.stats.objects == 2));
-    let mut moved = vec![0.0f32; 2];
+    let mut moved = [0.0f32; 2];
     let until = Instant::now() + Duration::from_secs(2);
     while Instant::now() < until {
         let snapshot = runtime.snapshot().expect("published");

@@ -141,7 +141,7 @@ fn slot_ui(ui: &mut egui::Ui, cx: &mut PanelCx<'_>, slot: usize) {
             .changed();
         let mut pinning = sim.foot_pinning.is_some();
         if ui.checkbox(&mut pinning, "Foot pinning").changed() {
-            sim.foot_pinning = pinning.then(|| RootGains {
+            sim.foot_pinning = pinning.then_some(RootGains {
                 linear_p: 20_000.0,
                 linear_d: 2_000.0,
                 angular_p: 2_000.0,
