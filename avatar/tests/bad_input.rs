@@ -258,10 +258,15 @@ fn bad_node_transforms_and_hierarchies_are_errors() {
     );
 
     let (mut json, bin2) = minimal_vrm();
-    json["nodes"][3]["translation"] = json!([1e39, 0.0, 0.0]); // overflows f32 to infinity
-    assert_eq!(
-        error_of(&json, &bin2),
-        "node 3: translation has a NaN or infinite component"
+    json["nodes"][3]["translation"] = json!([1e39, 0.0, 0.0]); // beyond f32
+    // Depending on serde_json's float parsing (its `float_roundtrip` feature, which the
+    // workspace enables), the value is refused while parsing or overflows to infinity and is
+    // refused by the node check; either way it is a clear error.
+    let message = error_of(&json, &bin2);
+    assert!(
+        message == "node 3: translation has a NaN or infinite component"
+            || message.starts_with("invalid glTF JSON: number out of range"),
+        "{message}"
     );
 
     let (mut json, _) = minimal_vrm();
