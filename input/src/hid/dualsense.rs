@@ -10,8 +10,8 @@
 
 use super::HidDecodeError;
 use super::gamepad::{
-    ACCEL_MS2_PER_LSB, GYRO_RAD_PER_LSB, PadButtons, PadReportKind, PadState, bluetooth_crc_ok,
-    stick, trigger, vec3_i16,
+    ACCEL_MS2_PER_LSB, GYRO_RAD_PER_LSB, PadButtons, PadReportKind, PadState,
+    checked_bluetooth_report, stick, trigger, vec3_i16,
 };
 
 /// DualSense product IDs: DualSense, DualSense Edge (vendor [`super::ds4::SONY_VID`]).
@@ -41,11 +41,7 @@ pub fn decode_dualsense(report: &[u8]) -> Result<PadState, HidDecodeError> {
             })
         }
         0x31 => {
-            HidDecodeError::need(report, BT_FULL_LEN)?;
-            let report = &report[..BT_FULL_LEN];
-            if !bluetooth_crc_ok(report) {
-                return Err(HidDecodeError::BadChecksum);
-            }
+            let report = checked_bluetooth_report(report, BT_FULL_LEN)?;
             Ok(decode_full(report, 2, PadReportKind::BluetoothFull))
         }
         other => Err(HidDecodeError::UnknownReport(other)),

@@ -175,6 +175,21 @@ pub fn bluetooth_crc_ok(report: &[u8]) -> bool {
     crc32(std::iter::once(0xA1).chain(report[..body_len].iter().copied())) == stored
 }
 
+/// The first `len` bytes of a Bluetooth report, once its length and checksum are checked:
+/// the step DualShock 4 (0x11) and DualSense (0x31) full reports share.
+pub(crate) fn checked_bluetooth_report(
+    report: &[u8],
+    len: usize,
+) -> Result<&[u8], super::HidDecodeError> {
+    super::HidDecodeError::need(report, len)?;
+    let report = &report[..len];
+    if bluetooth_crc_ok(report) {
+        Ok(report)
+    } else {
+        Err(super::HidDecodeError::BadChecksum)
+    }
+}
+
 /// Standard reflected CRC-32 (as in zlib), bitwise: reports are short.
 pub fn crc32(bytes: impl IntoIterator<Item = u8>) -> u32 {
     let mut crc = 0xFFFF_FFFF_u32;
