@@ -29,8 +29,11 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         if let Some(r) = std::env::var("RATE_HZ").ok().and_then(|r| r.parse().ok()) {
             options.world.rate_hz = r;
         }
-        if let Some(n) = std::env::var("TRACK_PGS").ok().and_then(|r| r.parse().ok()) {
-            options.world.tracking_pgs_iterations = n;
+        if let Some(n) = std::env::var("SUBSTEPS").ok().and_then(|r| r.parse().ok()) {
+            options.world.substeps = n;
+        }
+        if let Some(n) = std::env::var("MAIN_PGS").ok().and_then(|r| r.parse().ok()) {
+            options.world.main_pgs_iterations = n;
         }
         if std::env::var_os("CRITICAL").is_some() {
             options.sim.tracking_critical_damping = true;

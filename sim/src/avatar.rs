@@ -13,7 +13,7 @@ use crate::kinematics::DriveTargets;
 use crate::pin;
 use crate::rig::{ColliderSetup, Rig};
 use crate::robustness::{TargetOutcome, is_blown_up, sanitize_target};
-use crate::target::{TargetSample, TargetTrack, blend_pose};
+use crate::target::{TargetSample, TargetTrack, blend_pose, mean_velocity};
 use crate::tracking::TrackingSim;
 
 /// Counters of one avatar's input and recovery events.
@@ -53,6 +53,8 @@ pub(crate) struct AvatarSim {
     end_pose: Pose,
     end_velocity: PoseVelocity,
     pins: Vec<(usize, ImpulseJointHandle)>,
+    /// Substeps per step of the main world and the tracking sim.
+    substeps: usize,
     pub counters: AvatarCounters,
 }
 
@@ -72,7 +74,7 @@ impl AvatarSim {
         colliders: ColliderSetup,
         now: f64,
         dt: f32,
-        tracking_pgs: usize,
+        substeps: usize,
     ) -> Result<Self, SimError> {
         let model = BodyModel::build(skeleton, vertices_by_bone, &config.body)?;
         let weak = gains_for(&model, config.weak);
@@ -93,7 +95,7 @@ impl AvatarSim {
             tracking_gains(&weak, &model, factor, config.tracking_critical_damping),
             tracking_root(config.root, factor, config.tracking_critical_damping),
             dt,
-            tracking_pgs,
+            substeps,
         );
         let mut pins = Vec::new();
         if let Some(gains) = config.foot_pinning {
@@ -135,6 +137,7 @@ impl AvatarSim {
             end_pose: pose,
             end_velocity: PoseVelocity::default(),
             pins,
+            substeps: substeps.max(1),
             counters: AvatarCounters::default(),
         };
         if controller == Controller::Oneway {
@@ -228,10 +231,14 @@ impl AvatarSim {
     /// the main-sim drives (or the kinematic targets for ONEWAY).
     pub fn drive(&mut self, main: &mut PhysicsWorld, t: f64, dt: f32) {
         let (pose, _) = self.track.sample_at(t);
-        // The implicit PD aims at q_goal(t) + dt·ω_goal, so ω is the step's mean velocity.
-        let (_, velocity) = self.track.sample_at(t + 0.5 * f64::from(dt));
-        self.targets = DriveTargets::from_pose(&self.model, &pose, &velocity);
         let (end_pose, end_velocity) = self.track.sample_at(t + f64::from(dt));
+        // The implicit PD aims at q_goal(t) + dt·ω_goal, so ω is the step's mean velocity,
+        // taken from the track's poses at both ends: then the PD aims exactly at the input
+        // pose of the step's end. (The input's own velocities come from backward differences
+        // and filters, so they lag by half an input interval or more; they are used only to
+        // extrapolate past the newest sample.)
+        let velocity = mean_velocity(&pose, &end_pose, dt);
+        self.targets = DriveTargets::from_pose(&self.model, &pose, &velocity);
         self.end_pose = end_pose;
         self.end_velocity = end_velocity;
         match self.controller {
@@ -259,8 +266,18 @@ impl AvatarSim {
                 } else {
                     &self.weak
                 };
-                self.rig
-                    .drive(main, &self.targets, gains, k, self.config.root.scaled(k));
+                if self.substeps > 1 {
+                    // rapier keeps a motor's goal fixed over the step's substeps, each
+                    // aiming `h_sub·ω` past it: a goal half a step minus half a substep
+                    // along makes their mean aim the step's path (one substep: unchanged).
+                    let mut mid = self.targets.clone();
+                    mid.advance(0.5 * (dt - dt / self.substeps as f32));
+                    self.rig
+                        .drive(main, &mid, gains, k, self.config.root.scaled(k));
+                } else {
+                    self.rig
+                        .drive(main, &self.targets, gains, k, self.config.root.scaled(k));
+                }
                 if self.controller == Controller::Pliant {
                     if !self.tracking_in_sync || !self.tracking.is_finite() {
                         self.tracking.reset(&self.model, &self.targets);

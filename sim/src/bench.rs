@@ -55,8 +55,8 @@ pub struct BenchReport {
     pub scene2_live_gifts: usize,
     /// Rigid bodies per avatar.
     pub bodies_per_avatar: usize,
-    /// Tracking / main PGS iterations used.
-    pub pgs_iterations: (usize, usize),
+    /// PGS iterations of the main world (the tracking sim is solved exactly).
+    pub main_pgs_iterations: usize,
 }
 
 /// The benchmark's scripted arm motion (both arms, shoulder and elbow, 1.2 Hz), with exact
@@ -185,9 +185,6 @@ pub fn run(options: &BenchOptions) -> BenchReport {
         scene2_step_us,
         scene2_live_gifts: world.stats().live_gifts,
         bodies_per_avatar: bodies,
-        pgs_iterations: (
-            options.world.tracking_pgs_iterations,
-            options.world.main_pgs_iterations,
-        ),
+        main_pgs_iterations: options.world.main_pgs_iterations,
     }
 }

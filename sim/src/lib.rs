@@ -24,6 +24,7 @@
 //! assert!(pose.is_finite());
 //! ```
 
+mod articulated;
 mod avatar;
 pub mod bench;
 pub mod body;

@@ -6,7 +6,7 @@
 //! to `anchor · R_goal`, so the motor's goal is always the identity (target 0) and its target
 //! velocity is `R_goal⁻¹ · ω_goal` (physics-rapier.md, "Per-axis error and full 3-D targets").
 
-use glam::{Quat, Vec3};
+use glam::Vec3;
 use pliant_avatar::RigidTransform;
 use rapier3d::prelude::{
     GenericJointBuilder, ImpulseJointHandle, InteractionGroups, JointAxesMask, JointAxis,
@@ -58,9 +58,6 @@ pub struct Rig {
     pub anchor: RigidBodyHandle,
     /// The root PD joint (anchor → hips).
     pub root_joint: ImpulseJointHandle,
-    /// Goal rotations written into the joint frames by the last [`Rig::drive`] (the frame
-    /// the last motor impulses are expressed in).
-    last_goal: Vec<Quat>,
 }
 
 impl Rig {
@@ -135,7 +132,6 @@ impl Rig {
             joints,
             anchor,
             root_joint,
-            last_goal: vec![Quat::IDENTITY; model.parts().len()],
         };
         rig.teleport(world, model, transforms, velocities);
         rig
@@ -190,7 +186,6 @@ impl Rig {
                 m.stiffness = g.stiffness;
                 m.damping = g.damping;
             }
-            self.last_goal[k] = goal;
         }
         if let Some(joint) = world.impulse_joints.get_mut(self.root_joint, false) {
             let goal = targets.rotation[0];
@@ -211,30 +206,6 @@ impl Rig {
                 m.stiffness = root.angular_p;
                 m.damping = root.angular_d;
             }
-            self.last_goal[0] = goal;
-        }
-    }
-
-    /// The torques the drives exerted in the last step of `dt` seconds, read from the motor
-    /// impulses (exact with one solver substep: rapier keeps the last substep's impulse).
-    pub fn read_drive_wrenches(&self, world: &PhysicsWorld, dt: f32, out: &mut DriveWrenches) {
-        let n = self.joints.len();
-        out.joint_torque_in_parent.clear();
-        out.joint_torque_in_parent.resize(n, Vec3::ZERO);
-        let inv_dt = 1.0 / dt;
-        for (k, joint) in self.joints.iter().enumerate() {
-            let Some(joint) = joint.and_then(|h| world.impulse_joints.get(h)) else {
-                continue;
-            };
-            let impulse = Vec3::from_array(ANGULAR.map(|a| joint.data.motors[a as usize].impulse));
-            // The child receives −λ about frame1's axes; frame1 = parent · R_goal.
-            out.joint_torque_in_parent[k] = self.last_goal[k] * (-impulse * inv_dt);
-        }
-        if let Some(joint) = world.impulse_joints.get(self.root_joint) {
-            let linear = Vec3::from_array(LINEAR.map(|a| joint.data.motors[a as usize].impulse));
-            let angular = Vec3::from_array(ANGULAR.map(|a| joint.data.motors[a as usize].impulse));
-            out.root_force = self.last_goal[0] * (-linear * inv_dt);
-            out.root_torque = self.last_goal[0] * (-angular * inv_dt);
         }
     }
 

@@ -115,6 +115,24 @@ pub fn blend_pose(a: &Pose, b: &Pose, w: f32) -> Pose {
     }
 }
 
+/// The mean velocity that carries pose `a` to pose `b` in `dt` seconds: hips displacement
+/// over `dt`, and per bone the rotation vector of `b·a⁻¹` (parent frame) over `dt`.
+pub fn mean_velocity(a: &Pose, b: &Pose, dt: f32) -> PoseVelocity {
+    let inv = 1.0 / dt.max(1e-6);
+    let mut angular = [Vec3::ZERO; HumanoidBone::COUNT];
+    for (i, w) in angular.iter_mut().enumerate() {
+        let mut delta = b.rotations[i] * a.rotations[i].inverse();
+        if delta.w < 0.0 {
+            delta = -delta;
+        }
+        *w = delta.to_scaled_axis() * inv;
+    }
+    PoseVelocity {
+        hips_linear: (b.hips_position - a.hips_position) * inv,
+        angular,
+    }
+}
+
 fn blend_velocity(a: &PoseVelocity, b: &PoseVelocity, w: f32) -> PoseVelocity {
     let mut angular = [Vec3::ZERO; HumanoidBone::COUNT];
     for (i, v) in angular.iter_mut().enumerate() {
@@ -161,5 +179,28 @@ mod tests {
         let (held, v) = track.sample_at(1.0);
         assert!((elbow_angle(&held) - (1.0 / 30.0 + 0.05)).abs() < 1e-5);
         assert_eq!(v, PoseVelocity::default());
+    }
+
+    /// The step velocity carries the step's start pose exactly to its end pose (so the
+    /// implicit PD, aiming at `q + h·ω`, aims at the end pose).
+    #[test]
+    fn mean_velocity_carries_one_pose_to_the_other() {
+        let a = sample(0.0, 0.2, 0.0);
+        let mut b = sample(0.0, 1.1, 0.0);
+        b.pose.hips_position += Vec3::new(0.1, -0.05, 0.3);
+        let dt = 1.0 / 120.0;
+        let v = mean_velocity(&a.pose, &b.pose, dt);
+        let moved = extrapolate(
+            &TargetSample {
+                time: 0.0,
+                pose: a.pose.clone(),
+                velocity: v,
+            },
+            dt,
+        );
+        assert!((moved.hips_position - b.pose.hips_position).length() < 1e-5);
+        for (x, y) in moved.rotations.iter().zip(&b.pose.rotations) {
+            assert!(x.angle_between(*y) < 1e-4);
+        }
     }
 }

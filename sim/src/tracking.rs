@@ -2,26 +2,27 @@
 //! PD gains 1000× the main sim's, driven by the same input. The torques its implicit PDs
 //! exert each step are τ_HG, the feedforward of the main simulation.
 
-use rapier3d::prelude::{IntegrationParameters, PhysicsWorld};
-
+use crate::articulated::ArticulatedBody;
 use crate::body::BodyModel;
 use crate::body::gains::PdGains;
 use crate::config::RootGains;
 use crate::kinematics::DriveTargets;
-use crate::rig::{DriveWrenches, Rig};
+use crate::rig::DriveWrenches;
 
-/// One avatar's tracking simulation.
+/// One avatar's tracking simulation: the articulated-body solver (exact implicit PD, no
+/// joint drift, no iteration count) driven by the ×1000 gains.
 pub struct TrackingSim {
-    world: PhysicsWorld,
-    rig: Rig,
+    body: ArticulatedBody,
     gains: Vec<PdGains>,
     root: RootGains,
     dt: f32,
+    substeps: usize,
     wrenches: DriveWrenches,
+    substep_wrenches: DriveWrenches,
 }
 
 impl TrackingSim {
-    /// Builds the tracking world with the avatar at `targets`' pose and velocity.
+    /// Builds the tracking body at `targets`' pose and velocity.
     ///
     /// `gains` and `root` are the already multiplied (×1000) gains.
     pub fn new(
@@ -30,66 +31,66 @@ impl TrackingSim {
         gains: Vec<PdGains>,
         root: RootGains,
         dt: f32,
-        pgs_iterations: usize,
+        substeps: usize,
     ) -> Self {
-        let mut world = PhysicsWorld::new();
-        world.gravity = glam::Vec3::ZERO;
-        world.integration_parameters = integration_parameters(dt, pgs_iterations);
-        let transforms = targets.part_transforms(model);
-        let velocities = targets.part_velocities(model, &transforms);
-        let rig = Rig::insert(&mut world, model, &transforms, &velocities, None);
         Self {
-            world,
-            rig,
+            body: ArticulatedBody::new(model, targets),
             gains,
             root,
             dt,
+            substeps: substeps.max(1),
             wrenches: DriveWrenches::default(),
+            substep_wrenches: DriveWrenches::default(),
         }
     }
 
     /// Puts the tracking avatar exactly at `targets` (start-up, reset, controller switch).
     pub fn reset(&mut self, model: &BodyModel, targets: &DriveTargets) {
-        let transforms = targets.part_transforms(model);
-        let velocities = targets.part_velocities(model, &transforms);
-        self.rig
-            .teleport(&mut self.world, model, &transforms, &velocities);
+        self.body.reset(model, targets);
     }
 
-    /// Steps once toward `targets` and returns τ_HG: what every PD exerted during the step.
+    /// Steps once toward `targets` and returns τ_HG: what every PD exerted during the step
+    /// (the mean over the substeps, which is what a constant torque over the main world's
+    /// step must equal to give the same impulse).
     pub fn step(&mut self, targets: &DriveTargets) -> &DriveWrenches {
-        self.rig
-            .drive(&mut self.world, targets, &self.gains, 1.0, self.root);
-        self.world.step();
-        self.rig
-            .read_drive_wrenches(&self.world, self.dt, &mut self.wrenches);
+        let h = self.dt / self.substeps as f32;
+        let mut sub = targets.clone();
+        let w = &mut self.wrenches;
+        w.joint_torque_in_parent.clear();
+        w.joint_torque_in_parent
+            .resize(targets.rotation.len(), glam::Vec3::ZERO);
+        w.root_force = glam::Vec3::ZERO;
+        w.root_torque = glam::Vec3::ZERO;
+        let share = 1.0 / self.substeps as f32;
+        for i in 0..self.substeps {
+            if i > 0 {
+                sub.advance(h);
+            }
+            self.body
+                .step(&sub, &self.gains, self.root, h, &mut self.substep_wrenches);
+            let s = &self.substep_wrenches;
+            for (total, part) in w
+                .joint_torque_in_parent
+                .iter_mut()
+                .zip(&s.joint_torque_in_parent)
+            {
+                *total += *part * share;
+            }
+            w.root_force += s.root_force * share;
+            w.root_torque += s.root_torque * share;
+        }
         &self.wrenches
     }
 
     /// The tracking avatar's current part transforms.
     #[cfg(test)]
     pub fn transforms(&self, out: &mut Vec<pliant_avatar::RigidTransform>) {
-        self.rig.transforms(&self.world, out);
+        self.body.transforms(out);
     }
 
-    /// Whether every tracking body is finite.
+    /// Whether the tracking body's state is finite.
     pub fn is_finite(&self) -> bool {
-        self.rig.bodies.iter().all(|&h| {
-            self.world.bodies.get(h).is_some_and(|b| {
-                b.translation().is_finite() && b.linvel().is_finite() && b.angvel().is_finite()
-            })
-        })
-    }
-}
-
-/// One substep (so the motor impulses read back are the whole step's, exactly) with
-/// `pgs_iterations` inner sweeps.
-pub fn integration_parameters(dt: f32, pgs_iterations: usize) -> IntegrationParameters {
-    IntegrationParameters {
-        dt,
-        num_solver_iterations: 1,
-        num_internal_pgs_iterations: pgs_iterations.max(1),
-        ..IntegrationParameters::default()
+        self.body.is_finite()
     }
 }
 
@@ -123,7 +124,7 @@ mod tests {
             gains,
             tracking_root(config.root, factor, critical),
             dt,
-            world.tracking_pgs_iterations,
+            1,
         );
         let mut out = Vec::new();
         for (bone, goal) in [

@@ -6,8 +6,8 @@ use std::collections::BTreeMap;
 use glam::{Quat, Vec3};
 use pliant_avatar::{HumanoidBone, Pose, PoseVelocity, RigidTransform, Skeleton};
 use rapier3d::prelude::{
-    ColliderBuilder, Group, ImpulseJointHandle, InteractionGroups, InteractionTestMode,
-    PhysicsWorld, Pose as RapierPose, RigidBodyBuilder, RigidBodyHandle,
+    ColliderBuilder, Group, ImpulseJointHandle, IntegrationParameters, InteractionGroups,
+    InteractionTestMode, PhysicsWorld, Pose as RapierPose, RigidBodyBuilder, RigidBodyHandle,
 };
 use serde::{Deserialize, Serialize};
 
@@ -21,7 +21,6 @@ use crate::hit::{HitEvent, HitTracker, avatar_user_data};
 use crate::rig::ColliderSetup;
 use crate::robustness::TargetOutcome;
 use crate::spring::{self, SpringEnd, SpringId, SpringSpec};
-use crate::tracking::integration_parameters;
 
 /// Identifies an avatar in a [`World`].
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
@@ -110,7 +109,12 @@ impl World {
         } else {
             Vec3::new(0.0, -9.81, 0.0)
         };
-        main.integration_parameters = integration_parameters(dt, config.main_pgs_iterations);
+        main.integration_parameters = IntegrationParameters {
+            dt,
+            num_solver_iterations: config.substeps.clamp(1, 16),
+            num_internal_pgs_iterations: config.main_pgs_iterations.max(1),
+            ..IntegrationParameters::default()
+        };
         // Warm-start the joint rows from the last step's impulses: with 16 PGS sweeps a cold
         // start leaves a stiff (k_stiff 9) chain stuck a few cm off its goal for good after a
         // hit (README, "Contact"); warm-started, the impulses converge across steps.
@@ -216,7 +220,7 @@ impl World {
             setup,
             now,
             self.dt,
-            self.config.tracking_pgs_iterations,
+            self.config.substeps.clamp(1, 16),
         )?;
         self.avatars[slot] = Some(avatar);
         Ok(AvatarId(slot_u32))

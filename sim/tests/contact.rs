@@ -82,29 +82,39 @@ fn a_heavy_cube_moves_the_head_under_pliant_and_not_under_oneway() {
     );
 }
 
-/// Issue 3's recovery and bracing targets. Missed at the shipped solver budget (see
-/// sim/README.md, "Why the two contact targets are missed"): k_stiff 9 reaches only 0.70× the
-/// relaxed peak because 16 main-sim PGS sweeps do not converge the ×9 chain (0.37× when
-/// converged, which costs > 200 µs per dual step); the 1.5 s recovery depends on when the
-/// 10 kg cube, resting on the back bent to about its friction angle, slips off (0.7 cm to
-/// 46 cm across solver settings), plus ~2 cm of solver-induced overshoot at PGS 16.
+/// Issue 3: k_stiff 9 at least halves the head's displacement under the 10 kg hit (the
+/// braced body, every PD ×9, must hold; it needs a main solver that converges the ×9 chain).
 #[test]
-#[ignore = "main-sim PGS 16 too unconverged for k_stiff 9; recovery set by the cube slipping off the bent back: sim/README.md"]
-fn the_head_recovers_within_2_cm_and_k_stiff_9_halves_the_hit() {
-    let pliant10 = head_hit(Controller::Pliant, 10.0, 1.0);
-    let braced10 = head_hit(Controller::Pliant, 10.0, 9.0);
+fn k_stiff_9_at_least_halves_the_heavy_hit() {
+    let relaxed = head_hit(Controller::Pliant, 10.0, 1.0);
+    let braced = head_hit(Controller::Pliant, 10.0, 9.0);
     eprintln!(
-        "pliant 10 kg peak {:.4} after 1.5 s {:.4}; k_stiff 9 peak {:.4}",
-        pliant10.peak, pliant10.after, braced10.peak
+        "pliant 10 kg peak: k_stiff 1 {:.4}, k_stiff 9 {:.4} ({:.2}×); after 1.5 s {:.4} / {:.4}",
+        relaxed.peak,
+        braced.peak,
+        braced.peak / relaxed.peak,
+        relaxed.after,
+        braced.after
     );
     assert!(
-        pliant10.after < 0.02,
-        "back within 2 cm 1.5 s later: {}",
-        pliant10.after
-    );
-    assert!(
-        braced10.peak <= 0.5 * pliant10.peak,
+        braced.peak <= 0.5 * relaxed.peak,
         "k_stiff 9 at least halves it"
+    );
+    assert!(braced.after < 0.02, "the braced head is back within 2 cm");
+}
+
+/// Issue 3's recovery target at k_stiff 1. Missed (see sim/README.md, "Why the recovery
+/// target is missed"): the 10 kg cube comes to rest on the back that its weight bends to
+/// about its friction angle, and the "1.5 s after" number measures when it slips off.
+#[test]
+#[ignore = "issue 3: the 10 kg cube rests on the bent back (6 cm at 1.5 s); sim/README.md"]
+fn the_head_recovers_within_2_cm_after_the_heavy_hit() {
+    let relaxed = head_hit(Controller::Pliant, 10.0, 1.0);
+    eprintln!("pliant 10 kg after 1.5 s {:.4}", relaxed.after);
+    assert!(
+        relaxed.after < 0.02,
+        "back within 2 cm 1.5 s later: {}",
+        relaxed.after
     );
 }
 
@@ -219,7 +229,9 @@ fn foot_pinning_keeps_the_feet_planted_under_a_head_hit() {
         angular_d: 200.0,
     }));
     eprintln!("foot drift under a head hit: free {free:.4} m, pinned {pinned:.4} m");
-    assert!(free > 0.05, "the free legs do swing: {free}");
+    // With the converged main solver the free legs swing ~3 cm (16 cm with the old 16 PGS
+    // sweeps, which under-delivered the leg PDs).
+    assert!(free > 0.02, "the free legs do swing: {free}");
     assert!(
         pinned < 0.2 * free,
         "pinning keeps the feet planted: {pinned} vs {free}"

@@ -1,0 +1,415 @@
+//! An O(n) articulated-body solver (Featherstone's ABA) for one avatar's tree of ball
+//! joints on a floating hips, with every joint PD and the root PD integrated implicitly.
+//!
+//! Why: the tracking simulation has no contacts, only stiff (×1000) PDs on a chain. An
+//! iterative joint solver (rapier's PGS) never quite converges such a chain, so the torques
+//! it reads back are off and the main simulation lags (sim/README.md). In reduced
+//! coordinates the joints cannot drift apart, and the implicit PD is exact: the PD's
+//! dependence on the end-of-step velocity, `−h(hP + D)·q̈`, is a joint-space "armature" that
+//! ABA folds into each joint's 3×3 inertia, so the step solves
+//! `(M + h(hP + D))·q̈ = τ₀ − C` exactly, in one sweep, and the torque each PD exerted is
+//! known exactly: `τ = τ₀ − h(hP + D)·q̈`.
+//!
+//! The PD law is the one rapier's ForceBased motors use, so both simulations mean the same
+//! thing by a gain: `τ = P(e + h·ω_goal) + D·ω_goal − (hP + D)·ω⁺` (spring at the predicted
+//! pose, target advanced by `h·ω_goal`, damper on the end-of-step velocity). Gyroscopic
+//! torques are left out, as in the main simulation (issue 3: "turn off gyroscopic forces"),
+//! so a torque means the same acceleration in both.
+
+mod spatial;
+
+use glam::{DMat3, DQuat, DVec3, Quat, Vec3};
+
+use crate::body::BodyModel;
+use crate::body::gains::PdGains;
+use crate::config::RootGains;
+use crate::kinematics::DriveTargets;
+use crate::rig::DriveWrenches;
+use spatial::{Force, Inertia, Motion, skew, solve6};
+
+/// The constant data of one part.
+#[derive(Clone, Debug)]
+struct PartConstants {
+    parent: Option<usize>,
+    /// Joint position in the parent's frame (normalized rig: rest rotations are identity).
+    offset_in_parent: DVec3,
+    mass: f64,
+    com_local: DVec3,
+    inertia_local: DMat3,
+}
+
+/// Per-step working values of one part (kept to avoid allocating every step).
+#[derive(Clone, Copy, Debug)]
+struct PartScratch {
+    /// Joint (body origin) position, world.
+    joint: DVec3,
+    /// Classical velocity of the joint point, world.
+    joint_velocity: DVec3,
+    /// Spatial velocity.
+    velocity: Motion,
+    /// Velocity-product acceleration of the joint (`Ṡ q̇`).
+    bias_acceleration: Motion,
+    /// Articulated inertia and bias force.
+    articulated: Inertia,
+    bias_force: Force,
+    /// `U = I^A S` (force columns for the three joint axes: moment and force parts).
+    u_moment: DMat3,
+    u_force: DMat3,
+    /// `D⁻¹` (3×3) and `u = τ₀ − Sᵀ p^A`.
+    d_inv: DMat3,
+    u: DVec3,
+    /// Explicit part of the PD torque and its armature `h(hP + D)`.
+    tau0: DVec3,
+    armature: f64,
+    /// Spatial acceleration.
+    acceleration: Motion,
+    /// Joint acceleration `q̈` (relative angular acceleration, world axes).
+    joint_acceleration: DVec3,
+}
+
+impl Default for PartScratch {
+    fn default() -> Self {
+        Self {
+            joint: DVec3::ZERO,
+            joint_velocity: DVec3::ZERO,
+            velocity: Motion::default(),
+            bias_acceleration: Motion::default(),
+            articulated: Inertia::ZERO,
+            bias_force: Force::default(),
+            u_moment: DMat3::ZERO,
+            u_force: DMat3::ZERO,
+            d_inv: DMat3::ZERO,
+            u: DVec3::ZERO,
+            tau0: DVec3::ZERO,
+            armature: 0.0,
+            acceleration: Motion::default(),
+            joint_acceleration: DVec3::ZERO,
+        }
+    }
+}
+
+/// One avatar's body as an articulated tree (floating hips, ball joints), in f64.
+#[derive(Clone, Debug)]
+pub struct ArticulatedBody {
+    parts: Vec<PartConstants>,
+    /// World rotation of every part.
+    rotation: Vec<DQuat>,
+    /// World angular velocity of every part.
+    angular: Vec<DVec3>,
+    /// Hips joint position and velocity, world.
+    hips: DVec3,
+    hips_velocity: DVec3,
+    scratch: Vec<PartScratch>,
+    /// Explicit root PD wrench of this step: (moment about the hips, force).
+    root_wrench0: (DVec3, DVec3),
+    /// Root armatures `h(hP + D)`: (angular, linear).
+    root_armature: (f64, f64),
+}
+
+fn d3(v: Vec3) -> DVec3 {
+    v.as_dvec3()
+}
+
+fn dq(q: Quat) -> DQuat {
+    q.as_dquat().normalize()
+}
+
+/// The rotation vector (axis × angle, short arc) of a unit quaternion.
+fn rotation_vector(q: DQuat) -> DVec3 {
+    let q = if q.w < 0.0 { -q } else { q };
+    let s = q.xyz().length();
+    if s < 1e-12 {
+        return q.xyz() * 2.0;
+    }
+    q.xyz() * (2.0 * s.atan2(q.w) / s)
+}
+
+impl ArticulatedBody {
+    /// The body of `model`, at the pose and velocity of `targets`.
+    pub fn new(model: &BodyModel, targets: &DriveTargets) -> Self {
+        let parts: Vec<PartConstants> = model
+            .parts()
+            .iter()
+            .map(|p| PartConstants {
+                parent: p.parent,
+                offset_in_parent: p
+                    .parent
+                    .map(|q| d3(p.joint_in_world - model.parts()[q].joint_in_world))
+                    .unwrap_or(DVec3::ZERO),
+                mass: f64::from(p.mass),
+                com_local: d3(p.inertia.com),
+                inertia_local: p.inertia.inertia.as_dmat3(),
+            })
+            .collect();
+        let n = parts.len();
+        let mut body = Self {
+            parts,
+            rotation: vec![DQuat::IDENTITY; n],
+            angular: vec![DVec3::ZERO; n],
+            hips: DVec3::ZERO,
+            hips_velocity: DVec3::ZERO,
+            scratch: vec![PartScratch::default(); n],
+            root_wrench0: (DVec3::ZERO, DVec3::ZERO),
+            root_armature: (0.0, 0.0),
+        };
+        body.reset(model, targets);
+        body
+    }
+
+    /// Puts the body exactly at `targets`' pose and velocity.
+    pub fn reset(&mut self, model: &BodyModel, targets: &DriveTargets) {
+        let transforms = targets.part_transforms(model);
+        let velocities = targets.part_velocities(model, &transforms);
+        for (k, t) in transforms.iter().enumerate() {
+            self.rotation[k] = dq(t.rotation);
+            self.angular[k] = d3(velocities[k].1);
+        }
+        self.hips = d3(targets.hips_position);
+        self.hips_velocity = d3(velocities[0].0);
+    }
+
+    /// Whether the whole state is finite.
+    pub fn is_finite(&self) -> bool {
+        self.hips.is_finite()
+            && self.hips_velocity.is_finite()
+            && self.rotation.iter().all(|q| q.is_finite())
+            && self.angular.iter().all(|w| w.is_finite())
+    }
+
+    /// World transform (joint, rotation) of every part.
+    #[cfg(test)]
+    pub fn transforms(&self, out: &mut Vec<pliant_avatar::RigidTransform>) {
+        out.clear();
+        let mut joints: Vec<DVec3> = Vec::with_capacity(self.parts.len());
+        for (k, part) in self.parts.iter().enumerate() {
+            let joint = match part.parent {
+                None => self.hips,
+                Some(p) => joints[p] + self.rotation[p] * part.offset_in_parent,
+            };
+            joints.push(joint);
+            out.push(pliant_avatar::RigidTransform::new(
+                joint.as_vec3(),
+                self.rotation[k].as_quat().normalize(),
+            ));
+        }
+    }
+
+    /// Advances one step of `dt` seconds with every joint PD (`gains`, part order) and the
+    /// root PD (`root`) driving toward `targets`; writes what each PD exerted to `out`.
+    pub fn step(
+        &mut self,
+        targets: &DriveTargets,
+        gains: &[PdGains],
+        root: RootGains,
+        dt: f32,
+        out: &mut DriveWrenches,
+    ) {
+        let h = f64::from(dt);
+        self.root_pd(targets, root, h);
+        self.forward_pass(targets, gains, h);
+        self.backward_pass();
+        let root_acceleration = self.solve_root();
+        self.distribute(root_acceleration);
+        self.integrate_and_report(root_acceleration, h, out);
+    }
+
+    /// Positions, velocities, velocity-product terms, rigid inertias and the explicit PD
+    /// torques, root to leaves.
+    fn forward_pass(&mut self, targets: &DriveTargets, gains: &[PdGains], h: f64) {
+        for k in 0..self.parts.len() {
+            let part = &self.parts[k];
+            let rotation = self.rotation[k];
+            let angular = self.angular[k];
+            let (joint, joint_velocity, bias_acceleration, tau0, armature) = match part.parent {
+                None => {
+                    // Root "joint" q̇₀ = (ω₀, v_H); Ṡ₀q̇₀ = (0, v_H × ω₀).
+                    let bias = Motion::new(DVec3::ZERO, self.hips_velocity.cross(angular));
+                    (self.hips, self.hips_velocity, bias, DVec3::ZERO, 0.0)
+                }
+                Some(p) => {
+                    let parent_rotation = self.rotation[p];
+                    let parent = self.scratch[p];
+                    let joint = parent.joint + parent_rotation * part.offset_in_parent;
+                    let joint_velocity = parent.velocity.velocity_at(joint);
+                    let relative = angular - self.angular[p];
+                    // S q̇ = (ω_rel, O × ω_rel); Ṡ q̇ = (0, Ȯ × ω_rel).
+                    let bias = Motion::new(DVec3::ZERO, joint_velocity.cross(relative));
+                    let g = gains.get(k).copied().unwrap_or_default();
+                    let (stiffness, damping) = (f64::from(g.stiffness), f64::from(g.damping));
+                    let goal = parent_rotation * dq(targets.rotation[k]);
+                    let error = rotation_vector(goal * rotation.inverse());
+                    let goal_velocity = parent_rotation * d3(targets.angular_velocity[k]);
+                    let tau0 = stiffness * (error + h * goal_velocity) + damping * goal_velocity
+                        - (h * stiffness + damping) * relative;
+                    (
+                        joint,
+                        joint_velocity,
+                        bias,
+                        tau0,
+                        h * (h * stiffness + damping),
+                    )
+                }
+            };
+            let velocity = Motion::of_point(angular, joint, joint_velocity);
+            let inertia_at_com = {
+                let r = DMat3::from_quat(rotation);
+                r * part.inertia_local * r.transpose()
+            };
+            let com = joint + rotation * part.com_local;
+            let inertia = Inertia::rigid(part.mass, com, inertia_at_com);
+            // v ×* I v is Newton–Euler's velocity product; its couple ω × I_c ω is the
+            // gyroscopic torque, which the main simulation leaves out: so do we.
+            let gyroscopic = angular.cross(inertia_at_com * angular);
+            let bias_force = velocity.cross_force(inertia.mul_motion(velocity))
+                - Force {
+                    moment: gyroscopic,
+                    force: DVec3::ZERO,
+                };
+            let s = &mut self.scratch[k];
+            s.joint = joint;
+            s.joint_velocity = joint_velocity;
+            s.velocity = velocity;
+            s.bias_acceleration = bias_acceleration;
+            s.articulated = inertia;
+            s.bias_force = bias_force;
+            s.tau0 = tau0;
+            s.armature = armature;
+        }
+    }
+
+    /// The explicit part of the root PD (hips to its world goal) and its armatures.
+    fn root_pd(&mut self, targets: &DriveTargets, root: RootGains, h: f64) {
+        let (lp, ld) = (f64::from(root.linear_p), f64::from(root.linear_d));
+        let (ap, ad) = (f64::from(root.angular_p), f64::from(root.angular_d));
+        let goal_velocity = d3(targets.hips_velocity);
+        let force = lp * (d3(targets.hips_position) - self.hips + h * goal_velocity)
+            + ld * goal_velocity
+            - (h * lp + ld) * self.hips_velocity;
+        let goal_angular = d3(targets.angular_velocity[0]);
+        let error = rotation_vector(dq(targets.rotation[0]) * self.rotation[0].inverse());
+        let moment =
+            ap * (error + h * goal_angular) + ad * goal_angular - (h * ap + ad) * self.angular[0];
+        self.root_wrench0 = (moment, force);
+        self.root_armature = (h * (h * ap + ad), h * (h * lp + ld));
+    }
+
+    /// Articulated inertias and bias forces, leaves to root.
+    fn backward_pass(&mut self) {
+        for k in (1..self.parts.len()).rev() {
+            let Some(p) = self.parts[k].parent else {
+                continue;
+            };
+            let s = self.scratch[k];
+            let ox = skew(s.joint);
+            let ia = s.articulated;
+            // U = I^A S with S = [1; [O]×]: U_moment = a + b[O]×, U_force = bᵀ + c[O]×.
+            let u_moment = ia.a + ia.b * ox;
+            let u_force = ia.b.transpose() + ia.c * ox;
+            // D = Sᵀ U + armature, Sᵀ f = n − O × f.
+            let d = u_moment - ox * u_force + DMat3::from_diagonal(DVec3::splat(s.armature));
+            let d_inv = d.inverse();
+            let u = s.tau0 - s.bias_force.moment_about(s.joint);
+            // I^a = I^A − U D⁻¹ Uᵀ, p^a = p^A + I^a c + U D⁻¹ u.
+            let ud = u_moment * d_inv;
+            let fd = u_force * d_inv;
+            let reduced = ia.sub(&Inertia {
+                a: ud * u_moment.transpose(),
+                b: ud * u_force.transpose(),
+                c: fd * u_force.transpose(),
+            });
+            let d_inv_u = d_inv * u;
+            let passed = s.bias_force
+                + reduced.mul_motion(s.bias_acceleration)
+                + Force {
+                    moment: u_moment * d_inv_u,
+                    force: u_force * d_inv_u,
+                };
+            let sk = &mut self.scratch[k];
+            sk.u_moment = u_moment;
+            sk.u_force = u_force;
+            sk.d_inv = d_inv;
+            sk.u = u;
+            let sp = &mut self.scratch[p];
+            sp.articulated = sp.articulated.add(&reduced);
+            sp.bias_force = sp.bias_force + passed;
+        }
+    }
+
+    /// The root's acceleration `(ω̇₀, v̇_H)` with the implicit root PD; stores the explicit
+    /// root wrench for the readback.
+    fn solve_root(&self) -> (DVec3, DVec3) {
+        let s = self.scratch[0];
+        // Shift the articulated inertia to the hips point H: S₀ = [[1, 0], [[H]×, 1]].
+        let hx = skew(s.joint);
+        let ia = s.articulated;
+        let at_hips = Inertia {
+            a: ia.a + ia.b * hx + hx.transpose() * ia.b.transpose() + hx.transpose() * ia.c * hx,
+            b: ia.b + hx.transpose() * ia.c,
+            c: ia.c,
+        };
+        let (angular_armature, linear_armature) = self.root_armature;
+        let with_armature = Inertia {
+            a: at_hips.a + DMat3::from_diagonal(DVec3::splat(angular_armature)),
+            b: at_hips.b,
+            c: at_hips.c + DMat3::from_diagonal(DVec3::splat(linear_armature)),
+        };
+        let (moment0, force0) = self.root_wrench0;
+        let p = s.bias_force;
+        // u₀ = τ₀ − S₀ᵀ p^A − S₀ᵀ I^A c₀.
+        let pc = p + ia.mul_motion(s.bias_acceleration);
+        let rhs_angular = moment0 - pc.moment_about(s.joint);
+        let rhs_linear = force0 - pc.force;
+        solve6(&with_armature, rhs_angular, rhs_linear).unwrap_or((DVec3::ZERO, DVec3::ZERO))
+    }
+
+    /// Joint and spatial accelerations root to leaves from the root's (into the scratch).
+    fn distribute(&mut self, root: (DVec3, DVec3)) {
+        let n = self.parts.len();
+        let s0 = self.scratch[0];
+        self.scratch[0].acceleration =
+            Motion::new(root.0, root.1 + s0.joint.cross(root.0)) + s0.bias_acceleration;
+        for k in 1..n {
+            let Some(p) = self.parts[k].parent else {
+                continue;
+            };
+            let s = self.scratch[k];
+            let a = self.scratch[p].acceleration + s.bias_acceleration;
+            let qdd = s.d_inv
+                * (s.u - s.u_moment.transpose() * a.angular - s.u_force.transpose() * a.linear);
+            let sk = &mut self.scratch[k];
+            sk.joint_acceleration = qdd;
+            sk.acceleration = a + Motion::new(qdd, s.joint.cross(qdd));
+        }
+    }
+
+    /// Semi-implicit Euler (new velocities, then poses from them) and the exerted torques.
+    fn integrate_and_report(&mut self, root: (DVec3, DVec3), h: f64, out: &mut DriveWrenches) {
+        let n = self.parts.len();
+        out.joint_torque_in_parent.clear();
+        out.joint_torque_in_parent.resize(n, Vec3::ZERO);
+        for k in 1..n {
+            let Some(p) = self.parts[k].parent else {
+                continue;
+            };
+            let s = self.scratch[k];
+            let torque = s.tau0 - s.armature * s.joint_acceleration;
+            out.joint_torque_in_parent[k] = (self.rotation[p].inverse() * torque).as_vec3();
+        }
+        let (moment0, force0) = self.root_wrench0;
+        let (angular_armature, linear_armature) = self.root_armature;
+        out.root_torque = (moment0 - angular_armature * root.0).as_vec3();
+        out.root_force = (force0 - linear_armature * root.1).as_vec3();
+        for k in 0..n {
+            self.angular[k] += h * self.scratch[k].acceleration.angular;
+        }
+        self.hips_velocity += h * root.1;
+        self.hips += h * self.hips_velocity;
+        for k in 0..n {
+            let turn = DQuat::from_scaled_axis(h * self.angular[k]);
+            self.rotation[k] = (turn * self.rotation[k]).normalize();
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests;
