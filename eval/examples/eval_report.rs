@@ -29,9 +29,6 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         if let Some(r) = std::env::var("RATE_HZ").ok().and_then(|r| r.parse().ok()) {
             options.world.rate_hz = r;
         }
-        if let Some(n) = std::env::var("SUBSTEPS").ok().and_then(|r| r.parse().ok()) {
-            options.world.substeps = n;
-        }
         if let Some(n) = std::env::var("MAIN_PGS").ok().and_then(|r| r.parse().ok()) {
             options.world.main_pgs_iterations = n;
         }
@@ -47,6 +44,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         options.masses_kg = vec![10.0, 1.0];
         options.k_stiffs = vec![1.0, 9.0];
         options.out_dir = Some(dir.clone());
+        if let Some(n) = std::env::var("MAIN_PGS").ok().and_then(|r| r.parse().ok()) {
+            options.world.main_pgs_iterations = n;
+        }
         let report = hit::run(&options)?;
         eprintln!("{report}");
         pliant_eval::write_json(&dir.join("hit.json"), &report)?;

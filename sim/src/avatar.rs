@@ -10,6 +10,7 @@ use crate::body::{BodyModel, PartShape};
 use crate::config::{Controller, SimConfig};
 use crate::error::SimError;
 use crate::kinematics::DriveTargets;
+use crate::main_drive::{DriveInput, MainDrive};
 use crate::pin;
 use crate::rig::{ColliderSetup, Rig};
 use crate::robustness::{TargetOutcome, is_blown_up, sanitize_target};
@@ -43,6 +44,7 @@ pub(crate) struct AvatarSim {
     strong: Vec<PdGains>,
     pub rig: Rig,
     tracking: TrackingSim,
+    drive: MainDrive,
     tracking_in_sync: bool,
     track: TargetTrack,
     blend: Option<Blend>,
@@ -53,8 +55,6 @@ pub(crate) struct AvatarSim {
     end_pose: Pose,
     end_velocity: PoseVelocity,
     pins: Vec<(usize, ImpulseJointHandle)>,
-    /// Substeps per step of the main world and the tracking sim.
-    substeps: usize,
     pub counters: AvatarCounters,
 }
 
@@ -74,7 +74,6 @@ impl AvatarSim {
         colliders: ColliderSetup,
         now: f64,
         dt: f32,
-        substeps: usize,
     ) -> Result<Self, SimError> {
         let model = BodyModel::build(skeleton, vertices_by_bone, &config.body)?;
         let weak = gains_for(&model, config.weak);
@@ -88,6 +87,7 @@ impl AvatarSim {
         let transforms = targets.part_transforms(&model);
         let velocities = targets.part_velocities(&model, &transforms);
         let rig = Rig::insert(main, &model, &transforms, &velocities, Some(colliders));
+        rig.release_motors(main);
         let factor = config.tracking_gain_factor;
         let tracking = TrackingSim::new(
             &model,
@@ -95,8 +95,8 @@ impl AvatarSim {
             tracking_gains(&weak, &model, factor, config.tracking_critical_damping),
             tracking_root(config.root, factor, config.tracking_critical_damping),
             dt,
-            substeps,
         );
+        let drive = MainDrive::new(&model, &targets);
         let mut pins = Vec::new();
         if let Some(gains) = config.foot_pinning {
             for bone in [
@@ -128,6 +128,7 @@ impl AvatarSim {
             strong,
             rig,
             tracking,
+            drive,
             tracking_in_sync: true,
             track,
             blend: None,
@@ -137,7 +138,6 @@ impl AvatarSim {
             end_pose: pose,
             end_velocity: PoseVelocity::default(),
             pins,
-            substeps: substeps.max(1),
             counters: AvatarCounters::default(),
         };
         if controller == Controller::Oneway {
@@ -266,31 +266,26 @@ impl AvatarSim {
                 } else {
                     &self.weak
                 };
-                if self.substeps > 1 {
-                    // rapier keeps a motor's goal fixed over the step's substeps, each
-                    // aiming `h_sub·ω` past it: a goal half a step minus half a substep
-                    // along makes their mean aim the step's path (one substep: unchanged).
-                    let mut mid = self.targets.clone();
-                    mid.advance(0.5 * (dt - dt / self.substeps as f32));
-                    self.rig
-                        .drive(main, &mid, gains, k, self.config.root.scaled(k));
-                } else {
-                    self.rig
-                        .drive(main, &self.targets, gains, k, self.config.root.scaled(k));
-                }
-                if self.controller == Controller::Pliant {
+                let feedforward = if self.controller == Controller::Pliant {
                     if !self.tracking_in_sync || !self.tracking.is_finite() {
                         self.tracking.reset(&self.model, &self.targets);
                         self.tracking_in_sync = true;
                     }
-                    let wrenches = self.tracking.step(&self.targets);
-                    self.rig.apply_feedforward(
-                        main,
-                        &self.model,
-                        wrenches,
+                    Some((
+                        self.tracking.step(&self.targets),
                         self.config.feedforward_root,
-                    );
-                }
+                    ))
+                } else {
+                    None
+                };
+                let input = DriveInput {
+                    targets: &self.targets,
+                    gains,
+                    k_stiff: k,
+                    root: self.config.root,
+                    feedforward,
+                };
+                self.drive.apply(main, &self.rig, &self.model, &input, dt);
                 if let Some(gains) = self.config.foot_pinning {
                     let transforms = self.targets.part_transforms(&self.model);
                     let velocities = self.targets.part_velocities(&self.model, &transforms);
@@ -306,6 +301,9 @@ impl AvatarSim {
     /// whether it was reset.
     pub fn read_back(&mut self, main: &mut PhysicsWorld) -> bool {
         std::mem::swap(&mut self.previous, &mut self.current);
+        if self.controller != Controller::Oneway {
+            self.rig.snap_joints(main, &self.model);
+        }
         self.rig.transforms(main, &mut self.current);
         let rest = PoseVelocity::default();
         let goal = DriveTargets::from_pose(&self.model, &self.end_pose, &rest);

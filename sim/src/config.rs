@@ -229,11 +229,9 @@ pub struct WorldConfig {
     pub gravity: glam::Vec3,
     /// Whether there is a floor at y = 0.
     pub floor: bool,
-    /// PGS iterations of the main world per substep (contacts, joints, springs).
+    /// PGS iterations of the main world (contacts, the ball joints' point constraints,
+    /// springs; the joint PDs are solved exactly by the articulated-body solver).
     pub main_pgs_iterations: usize,
-    /// Substeps per physics step, in the main world and in every tracking sim alike (the
-    /// two must integrate alike for the feedforward to reproduce the tracking motion).
-    pub substeps: usize,
     /// Hard cap on live gift objects; the oldest is removed first.
     pub max_gifts: usize,
     /// Gifts below this height (m) are despawned.
@@ -254,8 +252,7 @@ impl Default for WorldConfig {
             rate_hz: 120.0,
             gravity: glam::Vec3::new(0.0, -9.81, 0.0),
             floor: true,
-            main_pgs_iterations: 12,
-            substeps: 4,
+            main_pgs_iterations: 16,
             max_gifts: 200,
             despawn_below_y: -5.0,
             despawn_distance: 100.0,

@@ -38,14 +38,6 @@ impl DriveTargets {
         }
     }
 
-    /// Moves the goal `dt` seconds along its own velocities (the goal of a later substep).
-    pub fn advance(&mut self, dt: f32) {
-        self.hips_position += self.hips_velocity * dt;
-        for (q, w) in self.rotation.iter_mut().zip(&self.angular_velocity) {
-            *q = (Quat::from_scaled_axis(*w * dt) * *q).normalize();
-        }
-    }
-
     /// World transform of every part (its joint and bone rotation) for these targets.
     pub fn part_transforms(&self, model: &BodyModel) -> Vec<RigidTransform> {
         let mut world: Vec<RigidTransform> = Vec::with_capacity(model.parts().len());

@@ -33,6 +33,7 @@ mod error;
 mod gift;
 mod hit;
 mod kinematics;
+mod main_drive;
 mod pin;
 mod rig;
 mod robustness;

@@ -15,8 +15,11 @@ use rapier3d::prelude::{
 };
 
 use crate::body::BodyModel;
+#[cfg(test)]
 use crate::body::gains::PdGains;
+#[cfg(test)]
 use crate::config::RootGains;
+#[cfg(test)]
 use crate::kinematics::DriveTargets;
 
 const ANGULAR: [JointAxis; 3] = [JointAxis::AngX, JointAxis::AngY, JointAxis::AngZ];
@@ -160,7 +163,9 @@ impl Rig {
     }
 
     /// Rewrites every joint's frame and motor to drive toward `targets` with the implicit PD
-    /// `gains[k] · factor` (joints) and `root` (hips to the world).
+    /// `gains[k] · factor` (joints) and `root` (hips to the world), rapier's own way (the
+    /// tests compare the articulated-body solver with it).
+    #[cfg(test)]
     pub fn drive(
         &mut self,
         world: &mut PhysicsWorld,
@@ -209,6 +214,68 @@ impl Rig {
         }
     }
 
+    /// Turns every drive motor off: the main world's PDs are solved by the articulated-body
+    /// solver and applied as torques. (A motor axis with zero gains would be a rigid
+    /// velocity lock, so the axes are cleared, not zeroed.)
+    pub fn release_motors(&self, world: &mut PhysicsWorld) {
+        for handle in self.joints.iter().flatten().chain([&self.root_joint]) {
+            if let Some(joint) = world.impulse_joints.get_mut(*handle, false) {
+                joint.data.motor_axes = JointAxesMask::empty();
+            }
+        }
+    }
+
+    /// Every part's (joint-point linear velocity, angular velocity), world.
+    pub fn velocities(&self, world: &PhysicsWorld, model: &BodyModel, out: &mut Vec<(Vec3, Vec3)>) {
+        out.clear();
+        out.extend(self.bodies.iter().zip(model.parts()).map(|(&h, part)| {
+            world
+                .bodies
+                .get(h)
+                .map(|b| {
+                    let angular = b.angvel();
+                    // rapier's linvel is the centre of mass's.
+                    let com = *b.rotation() * part.inertia.com;
+                    (b.linvel() - angular.cross(com), angular)
+                })
+                .unwrap_or_default()
+        }));
+    }
+
+    /// Puts every part's joint back where its parent's pose says it is (positions only;
+    /// rotations and velocities stay). rapier integrates each body along its own velocity,
+    /// so a turning limb drifts off its joint by `r·θ²/2` per step until the constraint
+    /// pulls it back: at 16 rad/s and 120 Hz that is millimetres per joint per step, and an
+    /// integrator unlike the tracking sim's, which keeps the chain exact. Projecting the
+    /// positions after each step makes the main world integrate the chain the same way.
+    pub fn snap_joints(&self, world: &mut PhysicsWorld, model: &BodyModel) {
+        for (k, part) in model.parts().iter().enumerate() {
+            let Some(p) = part.parent else { continue };
+            let Some(parent) = world.bodies.get(self.bodies[p]) else {
+                continue;
+            };
+            if !parent.is_dynamic() {
+                return;
+            }
+            let offset = part.joint_in_world - model.parts()[p].joint_in_world;
+            let joint = parent.translation() + *parent.rotation() * offset;
+            if let Some(body) = world.bodies.get_mut(self.bodies[k]) {
+                let rotation = *body.rotation();
+                body.set_position(Pose::from_parts(joint, rotation), false);
+            }
+        }
+    }
+
+    /// Sets every part's (centre-of-mass linear, angular) velocity.
+    pub fn set_velocities(&self, world: &mut PhysicsWorld, velocities: &[(Vec3, Vec3)]) {
+        for (&h, &(linear, angular)) in self.bodies.iter().zip(velocities) {
+            if let Some(body) = world.bodies.get_mut(h) {
+                body.set_linvel(linear, true);
+                body.set_angvel(angular, true);
+            }
+        }
+    }
+
     /// Clears the explicit forces and torques of every part (rapier accumulates them).
     pub fn clear_forces(&self, world: &mut PhysicsWorld) {
         for &h in &self.bodies {
@@ -216,37 +283,6 @@ impl Rig {
                 body.reset_forces(false);
                 body.reset_torques(false);
             }
-        }
-    }
-
-    /// Applies the tracking sim's drive torques as feedforward: each joint's torque as a
-    /// pair (+ on the child, − on the parent) in this world's parent orientation, and
-    /// optionally the root force/torque on the hips.
-    pub fn apply_feedforward(
-        &self,
-        world: &mut PhysicsWorld,
-        model: &BodyModel,
-        wrenches: &DriveWrenches,
-        include_root: bool,
-    ) {
-        for (k, part) in model.parts().iter().enumerate() {
-            let Some(p) = part.parent else { continue };
-            let Some(parent_rotation) = world.bodies.get(self.bodies[p]).map(|b| *b.rotation())
-            else {
-                continue;
-            };
-            let torque = parent_rotation * wrenches.joint_torque_in_parent[k];
-            if let Some(child) = world.bodies.get_mut(self.bodies[k]) {
-                child.add_torque(torque, false);
-            }
-            if let Some(parent) = world.bodies.get_mut(self.bodies[p]) {
-                parent.add_torque(-torque, false);
-            }
-        }
-        if include_root && let Some(hips) = world.bodies.get_mut(self.bodies[0]) {
-            let at = hips.translation();
-            hips.add_force_at_point(wrenches.root_force, at, false);
-            hips.add_torque(wrenches.root_torque, false);
         }
     }
 

@@ -16,9 +16,7 @@ pub struct TrackingSim {
     gains: Vec<PdGains>,
     root: RootGains,
     dt: f32,
-    substeps: usize,
     wrenches: DriveWrenches,
-    substep_wrenches: DriveWrenches,
 }
 
 impl TrackingSim {
@@ -31,16 +29,13 @@ impl TrackingSim {
         gains: Vec<PdGains>,
         root: RootGains,
         dt: f32,
-        substeps: usize,
     ) -> Self {
         Self {
             body: ArticulatedBody::new(model, targets),
             gains,
             root,
             dt,
-            substeps: substeps.max(1),
             wrenches: DriveWrenches::default(),
-            substep_wrenches: DriveWrenches::default(),
         }
     }
 
@@ -49,36 +44,10 @@ impl TrackingSim {
         self.body.reset(model, targets);
     }
 
-    /// Steps once toward `targets` and returns τ_HG: what every PD exerted during the step
-    /// (the mean over the substeps, which is what a constant torque over the main world's
-    /// step must equal to give the same impulse).
+    /// Steps once toward `targets` and returns τ_HG: what every PD exerted during the step.
     pub fn step(&mut self, targets: &DriveTargets) -> &DriveWrenches {
-        let h = self.dt / self.substeps as f32;
-        let mut sub = targets.clone();
-        let w = &mut self.wrenches;
-        w.joint_torque_in_parent.clear();
-        w.joint_torque_in_parent
-            .resize(targets.rotation.len(), glam::Vec3::ZERO);
-        w.root_force = glam::Vec3::ZERO;
-        w.root_torque = glam::Vec3::ZERO;
-        let share = 1.0 / self.substeps as f32;
-        for i in 0..self.substeps {
-            if i > 0 {
-                sub.advance(h);
-            }
-            self.body
-                .step(&sub, &self.gains, self.root, h, &mut self.substep_wrenches);
-            let s = &self.substep_wrenches;
-            for (total, part) in w
-                .joint_torque_in_parent
-                .iter_mut()
-                .zip(&s.joint_torque_in_parent)
-            {
-                *total += *part * share;
-            }
-            w.root_force += s.root_force * share;
-            w.root_torque += s.root_torque * share;
-        }
+        self.body
+            .step(targets, &self.gains, self.root, self.dt, &mut self.wrenches);
         &self.wrenches
     }
 
@@ -124,7 +93,6 @@ mod tests {
             gains,
             tracking_root(config.root, factor, critical),
             dt,
-            1,
         );
         let mut out = Vec::new();
         for (bone, goal) in [

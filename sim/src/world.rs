@@ -111,7 +111,8 @@ impl World {
         };
         main.integration_parameters = IntegrationParameters {
             dt,
-            num_solver_iterations: config.substeps.clamp(1, 16),
+            // One substep: the drives set the avatar's velocities for the whole step.
+            num_solver_iterations: 1,
             num_internal_pgs_iterations: config.main_pgs_iterations.max(1),
             ..IntegrationParameters::default()
         };
@@ -220,7 +221,6 @@ impl World {
             setup,
             now,
             self.dt,
-            self.config.substeps.clamp(1, 16),
         )?;
         self.avatars[slot] = Some(avatar);
         Ok(AvatarId(slot_u32))

@@ -103,11 +103,9 @@ fn k_stiff_9_at_least_halves_the_heavy_hit() {
     assert!(braced.after < 0.02, "the braced head is back within 2 cm");
 }
 
-/// Issue 3's recovery target at k_stiff 1. Missed (see sim/README.md, "Why the recovery
-/// target is missed"): the 10 kg cube comes to rest on the back that its weight bends to
-/// about its friction angle, and the "1.5 s after" number measures when it slips off.
+/// Issue 3's recovery target at k_stiff 1: the head is back within 2 cm of the input pose
+/// 1.5 s after the peak.
 #[test]
-#[ignore = "issue 3: the 10 kg cube rests on the bent back (6 cm at 1.5 s); sim/README.md"]
 fn the_head_recovers_within_2_cm_after_the_heavy_hit() {
     let relaxed = head_hit(Controller::Pliant, 10.0, 1.0);
     eprintln!("pliant 10 kg after 1.5 s {:.4}", relaxed.after);
@@ -229,9 +227,9 @@ fn foot_pinning_keeps_the_feet_planted_under_a_head_hit() {
         angular_d: 200.0,
     }));
     eprintln!("foot drift under a head hit: free {free:.4} m, pinned {pinned:.4} m");
-    // With the converged main solver the free legs swing ~3 cm (16 cm with the old 16 PGS
-    // sweeps, which under-delivered the leg PDs).
-    assert!(free > 0.02, "the free legs do swing: {free}");
+    // With the exactly solved leg PDs the free feet move ~1 cm (16 cm with the old PGS
+    // motors, which under-delivered the leg PDs).
+    assert!(free > 0.005, "the free legs do swing: {free}");
     assert!(
         pinned < 0.2 * free,
         "pinning keeps the feet planted: {pinned} vs {free}"

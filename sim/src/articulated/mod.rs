@@ -19,6 +19,7 @@
 mod spatial;
 
 use glam::{DMat3, DQuat, DVec3, Quat, Vec3};
+use pliant_avatar::RigidTransform;
 
 use crate::body::BodyModel;
 use crate::body::gains::PdGains;
@@ -178,7 +179,7 @@ impl ArticulatedBody {
 
     /// World transform (joint, rotation) of every part.
     #[cfg(test)]
-    pub fn transforms(&self, out: &mut Vec<pliant_avatar::RigidTransform>) {
+    pub fn transforms(&self, out: &mut Vec<RigidTransform>) {
         out.clear();
         let mut joints: Vec<DVec3> = Vec::with_capacity(self.parts.len());
         for (k, part) in self.parts.iter().enumerate() {
@@ -187,7 +188,7 @@ impl ArticulatedBody {
                 Some(p) => joints[p] + self.rotation[p] * part.offset_in_parent,
             };
             joints.push(joint);
-            out.push(pliant_avatar::RigidTransform::new(
+            out.push(RigidTransform::new(
                 joint.as_vec3(),
                 self.rotation[k].as_quat().normalize(),
             ));
@@ -205,12 +206,107 @@ impl ArticulatedBody {
         out: &mut DriveWrenches,
     ) {
         let h = f64::from(dt);
+        let root_acceleration = self.solve(targets, gains, root, None, h);
+        self.report(root_acceleration, out);
+        self.integrate(root_acceleration, h);
+    }
+
+    /// Puts the body in a given state: part transforms (joint, rotation) and velocities
+    /// (joint-point linear velocity, angular velocity), part order. Only the hips'
+    /// position is used: the other joints follow from the rotations.
+    pub fn set_state(&mut self, transforms: &[RigidTransform], velocities: &[(Vec3, Vec3)]) {
+        for (k, (t, v)) in transforms
+            .iter()
+            .zip(velocities)
+            .enumerate()
+            .take(self.parts.len())
+        {
+            self.rotation[k] = dq(t.rotation);
+            self.angular[k] = d3(v.1);
+        }
+        if let (Some(t), Some(v)) = (transforms.first(), velocities.first()) {
+            self.hips = d3(t.translation);
+            self.hips_velocity = d3(v.0);
+        }
+    }
+
+    /// The drives of the next step of `dt` from the present state — every joint PD and the
+    /// root PD solved implicitly against the whole tree's dynamics, plus the given `extra`
+    /// torques (feedforward; joint torques in the parent frame) — as what they do: every
+    /// part's velocity at the end of the step, `(centre-of-mass velocity, angular
+    /// velocity)`, as the tree's velocity field at the present configuration (so it
+    /// satisfies the joints' velocity constraints exactly). Setting these on the main
+    /// world's bodies is applying the drives with no joint solver error left.
+    pub fn drive_velocities(
+        &mut self,
+        targets: &DriveTargets,
+        gains: &[PdGains],
+        root: RootGains,
+        extra: Option<&DriveWrenches>,
+        dt: f32,
+        out: &mut Vec<(Vec3, Vec3)>,
+    ) {
+        let h = f64::from(dt);
+        let root_acceleration = self.solve(targets, gains, root, extra, h);
+        out.clear();
+        let mut joint_velocity: Vec<DVec3> = Vec::with_capacity(self.parts.len());
+        for (k, part) in self.parts.iter().enumerate() {
+            let angular = self.angular[k] + h * self.scratch[k].acceleration.angular;
+            let v_joint = match part.parent {
+                None => self.hips_velocity + h * root_acceleration.1,
+                Some(p) => {
+                    let parent_angular = self.angular[p] + h * self.scratch[p].acceleration.angular;
+                    joint_velocity[p]
+                        + parent_angular.cross(self.scratch[k].joint - self.scratch[p].joint)
+                }
+            };
+            joint_velocity.push(v_joint);
+            let com_offset = self.rotation[k] * part.com_local;
+            out.push((
+                (v_joint + angular.cross(com_offset)).as_vec3(),
+                angular.as_vec3(),
+            ));
+        }
+    }
+
+    /// One implicit solve: the root's acceleration, with every part's in the scratch.
+    fn solve(
+        &mut self,
+        targets: &DriveTargets,
+        gains: &[PdGains],
+        root: RootGains,
+        extra: Option<&DriveWrenches>,
+        h: f64,
+    ) -> (DVec3, DVec3) {
         self.root_pd(targets, root, h);
         self.forward_pass(targets, gains, h);
+        if let Some(extra) = extra {
+            self.add_explicit(extra);
+        }
         self.backward_pass();
         let root_acceleration = self.solve_root();
         self.distribute(root_acceleration);
-        self.integrate_and_report(root_acceleration, h, out);
+        root_acceleration
+    }
+
+    /// Adds explicit torques (and the root wrench) to this step's explicit drive terms.
+    fn add_explicit(&mut self, extra: &DriveWrenches) {
+        for k in 1..self.parts.len() {
+            let Some(p) = self.parts[k].parent else {
+                continue;
+            };
+            if let Some(torque) = extra.joint_torque_in_parent.get(k) {
+                let world = self.rotation[p] * d3(*torque);
+                if world.is_finite() {
+                    self.scratch[k].tau0 += world;
+                }
+            }
+        }
+        let (moment, force) = (d3(extra.root_torque), d3(extra.root_force));
+        if moment.is_finite() && force.is_finite() {
+            self.root_wrench0.0 += moment;
+            self.root_wrench0.1 += force;
+        }
     }
 
     /// Positions, velocities, velocity-product terms, rigid inertias and the explicit PD
@@ -382,8 +478,9 @@ impl ArticulatedBody {
         }
     }
 
-    /// Semi-implicit Euler (new velocities, then poses from them) and the exerted torques.
-    fn integrate_and_report(&mut self, root: (DVec3, DVec3), h: f64, out: &mut DriveWrenches) {
+    /// The torques the drives exert during the step (the implicit part at the solved
+    /// accelerations).
+    fn report(&self, root: (DVec3, DVec3), out: &mut DriveWrenches) {
         let n = self.parts.len();
         out.joint_torque_in_parent.clear();
         out.joint_torque_in_parent.resize(n, Vec3::ZERO);
@@ -399,6 +496,11 @@ impl ArticulatedBody {
         let (angular_armature, linear_armature) = self.root_armature;
         out.root_torque = (moment0 - angular_armature * root.0).as_vec3();
         out.root_force = (force0 - linear_armature * root.1).as_vec3();
+    }
+
+    /// Semi-implicit Euler: new velocities, then poses from them.
+    fn integrate(&mut self, root: (DVec3, DVec3), h: f64) {
+        let n = self.parts.len();
         for k in 0..n {
             self.angular[k] += h * self.scratch[k].acceleration.angular;
         }
