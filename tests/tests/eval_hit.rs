@@ -84,7 +84,6 @@ fn head_hits_scale_with_mass_and_controller_and_write_their_files() {
 }
 
 #[test]
-#[ignore = "issue 8's recovery and k_stiff targets are not met yet; measured numbers and causes in eval/README.md and sim/README.md"]
 fn the_head_recovers_within_1_5_s_and_k_stiff_9_halves_the_hit() {
     let report = run_hit();
     let get = |c, m, k| report.run(c, m, k).expect("run exists");
