@@ -13,7 +13,8 @@ struct Composite {
     image_fit: vec4<f32>,
 };
 
-@group(0) @binding(0) var<uniform> composite: Composite;
+// Storage, not uniform: fs_main branches on it (render/src/pipeline.rs, branch_params_entry).
+@group(0) @binding(0) var<storage, read> composite: Composite;
 @group(0) @binding(1) var scene_texture: texture_2d<f32>;
 @group(0) @binding(2) var background_texture: texture_2d<f32>;
 @group(0) @binding(3) var background_sampler: sampler;

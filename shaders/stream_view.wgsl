@@ -7,7 +7,8 @@ struct Present {
     target_is_srgb: vec4<f32>,
 };
 
-@group(0) @binding(0) var<uniform> present: Present;
+// Storage, not uniform: fs_main branches on it (render/src/pipeline.rs, branch_params_entry).
+@group(0) @binding(0) var<storage, read> present: Present;
 @group(0) @binding(1) var stream_texture: texture_2d<f32>;
 @group(0) @binding(2) var stream_sampler: sampler;
 

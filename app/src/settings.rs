@@ -156,6 +156,16 @@ pub enum SourceSetting {
         /// The file.
         path: PathBuf,
     },
+    /// A HID device (gamepad or headset IMU) around a standing pose. Found again by `path`,
+    /// or, when the path changed (replugged), by its vendor and product IDs.
+    Hid {
+        /// The platform path it was enumerated at.
+        path: String,
+        /// USB vendor ID.
+        vendor_id: u16,
+        /// USB product ID.
+        product_id: u16,
+    },
     /// Stand still in the rest pose.
     Idle,
 }

@@ -4,40 +4,17 @@
 
 mod api_support;
 
-use std::time::Duration;
-
+use api_support::ws::{self, Socket, WAIT, first_hit_message, next_json, send_json};
 use api_support::{Rig, unlimited};
 use base64::Engine;
-use futures_util::{SinkExt, StreamExt};
+use futures_util::SinkExt;
 use pliant_app::api::{ApiCommand, ApiConfig, HitEvent, RateLimit};
 use pliant_avatar::HumanoidBone;
 use serde_json::{Value, json};
 use tokio_tungstenite::tungstenite::Message;
 
-type Socket =
-    tokio_tungstenite::WebSocketStream<tokio_tungstenite::MaybeTlsStream<tokio::net::TcpStream>>;
-
-const WAIT: Duration = Duration::from_secs(5);
-
 async fn connect(rig: &Rig, path: &str) -> Socket {
-    let url = format!("ws://{}{path}", rig.tits());
-    tokio_tungstenite::connect_async(url)
-        .await
-        .expect("connects")
-        .0
-}
-
-async fn next_json(socket: &mut Socket) -> Option<Value> {
-    let deadline = tokio::time::Instant::now() + WAIT;
-    loop {
-        let message = tokio::time::timeout_at(deadline, socket.next())
-            .await
-            .ok()??
-            .ok()?;
-        if let Message::Text(text) = message {
-            return serde_json::from_str(text.as_str()).ok();
-        }
-    }
+    ws::connect(&format!("ws://{}{path}", rig.tits())).await
 }
 
 /// Sends a T.I.T.S. request and returns the response.
@@ -49,10 +26,7 @@ async fn ask(socket: &mut Socket, request_id: &str, message_type: &str, data: Va
         "messageType": message_type,
         "data": data,
     });
-    socket
-        .send(Message::Text(request.to_string().into()))
-        .await
-        .expect("sent");
+    send_json(socket, &request).await;
     let response = next_json(socket).await.expect("a response");
     assert_eq!(response["apiName"], "TITSPublicApi");
     assert_eq!(response["apiVersion"], "1.0");
@@ -222,17 +196,9 @@ async fn hit_events_are_broadcast_as_tits_hit_events() {
     let mut events = connect(&rig, "/events").await;
     let item = rig.catalogue.read().expect("lock").items()[3].clone();
     let hit = HitEvent::new("fox", HumanoidBone::Head, &item, [0.0, 24.5, 0.0]);
-    let mut event = None;
-    for _ in 0..50 {
-        rig.sim.hits.publish(hit.clone());
-        if let Ok(Some(Ok(Message::Text(text)))) =
-            tokio::time::timeout(Duration::from_millis(100), events.next()).await
-        {
-            event = serde_json::from_str::<Value>(text.as_str()).ok();
-            break;
-        }
-    }
-    let event = event.expect("a TITSHitEvent within 5 s");
+    let event = first_hit_message(&rig, &mut events, &hit)
+        .await
+        .expect("a TITSHitEvent within 5 s");
     assert_eq!(event["apiName"], "TITSPublicApi");
     assert_eq!(event["messageType"], "TITSHitEvent");
     assert_eq!(event["data"]["itemID"], rig.guid("plushie"));

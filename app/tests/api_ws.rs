@@ -5,45 +5,17 @@ mod api_support;
 
 use std::time::Duration;
 
+use api_support::ws::{Socket, WAIT, connect, first_hit_message, next_json, send_json};
 use api_support::{Rig, unlimited};
-use futures_util::{SinkExt, StreamExt};
+use futures_util::SinkExt;
 use pliant_app::api::{ApiCommand, ApiConfig, HitEvent};
 use pliant_avatar::HumanoidBone;
 use serde_json::{Value, json};
 use tokio_tungstenite::tungstenite::Message;
 use tokio_tungstenite::tungstenite::client::IntoClientRequest;
 
-type Socket =
-    tokio_tungstenite::WebSocketStream<tokio_tungstenite::MaybeTlsStream<tokio::net::TcpStream>>;
-
-const WAIT: Duration = Duration::from_secs(5);
-
-async fn connect(url: &str) -> Socket {
-    let (socket, _) = tokio_tungstenite::connect_async(url)
-        .await
-        .expect("connects");
-    socket
-}
-
-/// The next text message as JSON, or `None` after `WAIT`.
-async fn next_json(socket: &mut Socket) -> Option<Value> {
-    let deadline = tokio::time::Instant::now() + WAIT;
-    loop {
-        let message = tokio::time::timeout_at(deadline, socket.next())
-            .await
-            .ok()??
-            .ok()?;
-        if let Message::Text(text) = message {
-            return serde_json::from_str(text.as_str()).ok();
-        }
-    }
-}
-
 async fn send(socket: &mut Socket, message: Value) {
-    socket
-        .send(Message::Text(message.to_string().into()))
-        .await
-        .expect("sent");
+    send_json(socket, &message).await;
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
@@ -52,19 +24,9 @@ async fn hit_events_arrive_on_ws() {
     let mut socket = connect(&format!("ws://{}/ws", rig.http())).await;
     let item = rig.catalogue.read().expect("lock").items()[0].clone();
     let hit = HitEvent::new("fox", HumanoidBone::Head, &item, [3.0, 4.0, 0.0]);
-    // The server subscribes as the socket opens; publish until the first hit gets through
-    // (bounded), as a runtime publishing every contact would.
-    let mut received = None;
-    for _ in 0..50 {
-        rig.sim.hits.publish(hit.clone());
-        if let Ok(Some(Ok(Message::Text(text)))) =
-            tokio::time::timeout(Duration::from_millis(100), socket.next()).await
-        {
-            received = serde_json::from_str::<Value>(text.as_str()).ok();
-            break;
-        }
-    }
-    let event = received.expect("a hit event within 5 s");
+    let event = first_hit_message(&rig, &mut socket, &hit)
+        .await
+        .expect("a hit event within 5 s");
     assert_eq!(event["type"], "hit");
     assert_eq!(event["avatar"], "fox");
     assert_eq!(event["bone"], "head");

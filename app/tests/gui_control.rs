@@ -237,3 +237,37 @@ fn the_3d_view_draws_the_avatar_through_the_paint_callback() {
         "the avatar covers part of the view ({inside} px)"
     );
 }
+
+#[test]
+fn a_scene_preset_brings_the_scripted_partner_and_stop_puts_the_stage_back() {
+    let mut harness = harness("scenes");
+    harness.step();
+    harness.get_by_label("Scenes").click();
+    harness.step();
+    harness.get_by_label("Handshake").click();
+    // The entrance takes a second of sim time, then the script plays.
+    let partner_in_place = step_until(&mut harness, Duration::from_secs(20), |app| {
+        app.runtime().snapshot().is_some_and(|s| {
+            s.avatars.iter().any(|a| {
+                a.slot == 1
+                    && a.name.contains("Handshake")
+                    && a.controller == Controller::Pliant
+                    // Turned round to face the subject: its hips face −Z.
+                    && (a.pose.rotations[pliant_avatar::HumanoidBone::Hips.index()]
+                        * glam::Vec3::Z)
+                        .z
+                        < -0.9
+            })
+        })
+    });
+    assert!(partner_in_place, "the scripted partner faces the subject");
+    let snapshot = harness.state().runtime().snapshot().expect("published");
+    assert_eq!(snapshot.avatars.len(), 2, "subject and partner, no twins");
+    harness.get_by_label("Stop scene").click();
+    let back = step_until(&mut harness, Duration::from_secs(10), |app| {
+        app.runtime()
+            .snapshot()
+            .is_some_and(|s| s.avatars.iter().all(|a| !a.name.contains("Handshake")))
+    });
+    assert!(back, "stopping the scene removes the partner");
+}

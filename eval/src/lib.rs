@@ -1,7 +1,7 @@
 //! The paper's evaluations as runs anyone can repeat: tracking (Fig. 7–8), hits (§4.4) and
 //! the §4.2 scenes, each writing CSV, plots and a JSON summary. Sits at the app's layer: it
-//! drives `pliant-ik` and `pliant-sim` and must not be depended on by them. It has no
-//! renderer: pictures are plotters charts and stick-figure contact sheets.
+//! drives `pliant-ik` and `pliant-sim` (and `pliant-render` for the scenes' contact
+//! sheets) and must not be depended on by them. Charts are drawn with plotters.
 //!
 //! Each evaluation is one `run(&Options) -> Result<Report, EvalError>`; reports are
 //! `serde::Serialize` (the `--json` output) and `Display` (a human table).
@@ -24,6 +24,7 @@ mod error;
 pub mod hit;
 mod method;
 mod plot;
+pub mod scenes;
 pub mod tracking;
 mod warmup;
 

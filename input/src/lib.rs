@@ -29,6 +29,7 @@ pub mod probe;
 pub mod recording;
 pub mod stiffness;
 pub mod vmc;
+mod worker;
 
 pub use frame::{
     Hand, HandAnalog, LOST_AFTER_S, Liveness, SourceClock, Tracker, TrackerRole, TrackingFrame,

@@ -3,6 +3,9 @@
 //! chroma-key colour (hard coverage threshold, so no anti-aliased pixel ever mixes with the
 //! key), or an image (aspect-filled).
 
+use crate::pipeline::{
+    BRANCH_PARAMS_USAGE, SimplePipeline, branch_params_entry, sampler_entry, texture_entry,
+};
 use crate::shader::ShaderKind;
 use crate::texture::{self, GpuTexture, TextureSource};
 
@@ -66,51 +69,24 @@ impl CompositePass {
         target_format: wgpu::TextureFormat,
     ) -> Self {
         let module = ShaderKind::Background.create_module(device);
-        let texture_entry = |binding, filterable| wgpu::BindGroupLayoutEntry {
-            binding,
-            visibility: wgpu::ShaderStages::FRAGMENT,
-            ty: wgpu::BindingType::Texture {
-                sample_type: wgpu::TextureSampleType::Float { filterable },
-                view_dimension: wgpu::TextureViewDimension::D2,
-                multisampled: false,
-            },
-            count: None,
-        };
+        let fragment = wgpu::ShaderStages::FRAGMENT;
         let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("composite layout"),
             entries: &[
-                wgpu::BindGroupLayoutEntry {
-                    binding: 0,
-                    visibility: wgpu::ShaderStages::FRAGMENT,
-                    ty: wgpu::BindingType::Buffer {
-                        ty: wgpu::BufferBindingType::Uniform,
-                        has_dynamic_offset: false,
-                        min_binding_size: None,
-                    },
-                    count: None,
-                },
-                texture_entry(1, false),
-                texture_entry(2, true),
-                wgpu::BindGroupLayoutEntry {
-                    binding: 3,
-                    visibility: wgpu::ShaderStages::FRAGMENT,
-                    ty: wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Filtering),
-                    count: None,
-                },
+                branch_params_entry(0, fragment),
+                // The resolved scene is read texel by texel; the background image is filtered.
+                texture_entry(1, fragment, false),
+                texture_entry(2, fragment, true),
+                sampler_entry(3, fragment),
             ],
         });
-        let pipeline = crate::shader::fullscreen_pipeline(
-            device,
-            "composite pipeline",
-            &layout,
-            &module,
-            target_format,
-            None,
-        );
+        let pipeline =
+            SimplePipeline::fullscreen("composite pipeline", &layout, &module, target_format, None)
+                .build(device);
         let uniforms = device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("composite uniforms"),
             size: std::mem::size_of::<CompositeUniforms>() as u64,
-            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+            usage: BRANCH_PARAMS_USAGE,
             mapped_at_creation: false,
         });
         let sampler = device.create_sampler(&wgpu::SamplerDescriptor {

@@ -5,7 +5,8 @@
 use glam::{Mat4, Quat, Vec3, Vec4};
 
 use crate::mtoon::MtoonLayouts;
-use crate::mtoon::pipelines::{DEPTH_FORMAT, SAMPLE_COUNT, SCENE_FORMAT};
+use crate::mtoon::pipelines::SCENE_FORMAT;
+use crate::pipeline::SimplePipeline;
 use crate::shader::ShaderKind;
 
 /// A coloured world-space segment.
@@ -150,53 +151,22 @@ pub(crate) struct DebugOverlayPass {
 impl DebugOverlayPass {
     pub(crate) fn new(device: &wgpu::Device, layouts: &MtoonLayouts) -> Self {
         let module = ShaderKind::DebugOverlay.create_module(device);
-        let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
-            label: Some("debug overlay pipeline layout"),
-            bind_group_layouts: &[Some(&layouts.frame)],
-            immediate_size: 0,
-        });
-        let pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-            label: Some("debug overlay pipeline"),
-            layout: Some(&layout),
-            vertex: wgpu::VertexState {
-                module: &module,
-                entry_point: Some("vs_main"),
-                compilation_options: Default::default(),
-                buffers: &[Some(wgpu::VertexBufferLayout {
-                    array_stride: std::mem::size_of::<LineVertex>() as u64,
-                    step_mode: wgpu::VertexStepMode::Vertex,
-                    attributes: &wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x4],
-                })],
-            },
-            primitive: wgpu::PrimitiveState {
-                topology: wgpu::PrimitiveTopology::LineList,
-                ..Default::default()
-            },
-            depth_stencil: Some(wgpu::DepthStencilState {
-                format: DEPTH_FORMAT,
-                depth_write_enabled: Some(false),
-                depth_compare: Some(wgpu::CompareFunction::Always),
-                stencil: wgpu::StencilState::default(),
-                bias: wgpu::DepthBiasState::default(),
+        let pipeline = SimplePipeline {
+            label: "debug overlay pipeline",
+            layout: &layouts.frame,
+            module: &module,
+            vertex_buffer: Some(wgpu::VertexBufferLayout {
+                array_stride: std::mem::size_of::<LineVertex>() as u64,
+                step_mode: wgpu::VertexStepMode::Vertex,
+                attributes: &wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x4],
             }),
-            multisample: wgpu::MultisampleState {
-                count: SAMPLE_COUNT,
-                mask: !0,
-                alpha_to_coverage_enabled: false,
-            },
-            fragment: Some(wgpu::FragmentState {
-                module: &module,
-                entry_point: Some("fs_main"),
-                compilation_options: Default::default(),
-                targets: &[Some(wgpu::ColorTargetState {
-                    format: SCENE_FORMAT,
-                    blend: Some(wgpu::BlendState::PREMULTIPLIED_ALPHA_BLENDING),
-                    write_mask: wgpu::ColorWrites::ALL,
-                })],
-            }),
-            multiview_mask: None,
-            cache: None,
-        });
+            topology: wgpu::PrimitiveTopology::LineList,
+            // Lines show through the avatar: debugging needs to see hidden bones.
+            scene_depth_test: Some(wgpu::CompareFunction::Always),
+            format: SCENE_FORMAT,
+            blend: Some(wgpu::BlendState::PREMULTIPLIED_ALPHA_BLENDING),
+        }
+        .build(device);
         let vertices = device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("debug lines"),
             size: (MAX_LINES * 2 * std::mem::size_of::<LineVertex>()) as u64,

@@ -40,6 +40,7 @@ pub mod mtoon;
 pub mod objects;
 pub mod offscreen;
 mod outline;
+mod pipeline;
 mod renderer;
 mod shader;
 mod shadow;

@@ -228,19 +228,12 @@ pub(crate) struct MeterPass {
 impl MeterPass {
     pub(crate) fn new(device: &wgpu::Device, target_format: wgpu::TextureFormat) -> Self {
         let module = crate::shader::ShaderKind::Meter.create_module(device);
-        let layout_entry = wgpu::BindGroupLayoutEntry {
-            binding: 0,
-            visibility: wgpu::ShaderStages::VERTEX,
-            ty: wgpu::BindingType::Buffer {
-                ty: wgpu::BufferBindingType::Uniform,
-                has_dynamic_offset: false,
-                min_binding_size: None,
-            },
-            count: None,
-        };
         let bind_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("meter view layout"),
-            entries: &[layout_entry],
+            entries: &[crate::pipeline::uniform_entry(
+                0,
+                wgpu::ShaderStages::VERTEX,
+            )],
         });
         let view_buffer = device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("meter view"),
@@ -256,40 +249,22 @@ impl MeterPass {
                 resource: view_buffer.as_entire_binding(),
             }],
         });
-        let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
-            label: Some("meter pipeline layout"),
-            bind_group_layouts: &[Some(&bind_layout)],
-            immediate_size: 0,
-        });
-        let pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-            label: Some("meter pipeline"),
-            layout: Some(&layout),
-            vertex: wgpu::VertexState {
-                module: &module,
-                entry_point: Some("vs_main"),
-                compilation_options: Default::default(),
-                buffers: &[Some(wgpu::VertexBufferLayout {
-                    array_stride: std::mem::size_of::<MeterVertex>() as u64,
-                    step_mode: wgpu::VertexStepMode::Vertex,
-                    attributes: &wgpu::vertex_attr_array![0 => Float32x2, 1 => Float32x4],
-                })],
-            },
-            primitive: wgpu::PrimitiveState::default(),
-            depth_stencil: None,
-            multisample: wgpu::MultisampleState::default(),
-            fragment: Some(wgpu::FragmentState {
-                module: &module,
-                entry_point: Some("fs_main"),
-                compilation_options: Default::default(),
-                targets: &[Some(wgpu::ColorTargetState {
-                    format: target_format,
-                    blend: Some(wgpu::BlendState::PREMULTIPLIED_ALPHA_BLENDING),
-                    write_mask: wgpu::ColorWrites::ALL,
-                })],
+        let pipeline = crate::pipeline::SimplePipeline {
+            label: "meter pipeline",
+            layout: &bind_layout,
+            module: &module,
+            vertex_buffer: Some(wgpu::VertexBufferLayout {
+                array_stride: std::mem::size_of::<MeterVertex>() as u64,
+                step_mode: wgpu::VertexStepMode::Vertex,
+                attributes: &wgpu::vertex_attr_array![0 => Float32x2, 1 => Float32x4],
             }),
-            multiview_mask: None,
-            cache: None,
-        });
+            topology: wgpu::PrimitiveTopology::TriangleList,
+            // Drawn over the composited stream, after the scene: no depth.
+            scene_depth_test: None,
+            format: target_format,
+            blend: Some(wgpu::BlendState::PREMULTIPLIED_ALPHA_BLENDING),
+        }
+        .build(device);
         let vertices = device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("meter vertices"),
             size: (MAX_RECTS * 6 * std::mem::size_of::<MeterVertex>()) as u64,

@@ -301,7 +301,8 @@ impl GpuModel {
     }
 }
 
-fn default_slots(defaults: &DefaultTextures) -> MaterialTextures<'_> {
+/// Every texture slot bound to its neutral default (white colour, flat normal, no matcap).
+pub(crate) fn default_slots(defaults: &DefaultTextures) -> MaterialTextures<'_> {
     MaterialTextures {
         base_color: &defaults.white_srgb.view,
         shade_multiply: &defaults.white_srgb.view,

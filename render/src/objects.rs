@@ -120,7 +120,7 @@ impl ObjectLibrary {
                 let uniforms = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
                     label: Some("object material"),
                     contents: bytemuck::bytes_of(&MtoonParams::toon(Vec4::ONE).uniforms()),
-                    usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+                    usage: crate::pipeline::BRANCH_PARAMS_USAGE,
                 });
                 let material_bind_group =
                     layouts.uniform_bind_group(device, "object material", &uniforms);
@@ -261,13 +261,7 @@ fn texture_set(
     let slots = MaterialTextures {
         base_color: base,
         shade_multiply: base,
-        shading_shift: &defaults.black_linear.view,
-        normal: &defaults.flat_normal.view,
-        emissive: &defaults.white_srgb.view,
-        matcap: &defaults.black_srgb.view,
-        rim_multiply: &defaults.white_srgb.view,
-        outline_width: &defaults.white_linear.view,
-        uv_animation_mask: &defaults.white_linear.view,
+        ..crate::model::default_slots(defaults)
     };
     layouts.texture_bind_group(device, label, &slots, sampler)
 }

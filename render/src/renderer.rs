@@ -3,7 +3,10 @@
 //! frame's buffers; [`Renderer::encode`] records the stream passes (scene → composite +
 //! meter) and [`Renderer::paint`] draws the finished stream texture into a host pass. This
 //! split matches egui-wgpu's callback (`prepare` + `encode` in its prepare hook, `paint`
-//! in its paint hook); nothing is created per frame.
+//! in its paint hook); nothing is created per frame. Models are added and removed through
+//! [`model_slots`].
+
+mod model_slots;
 
 use glam::{Mat4, Vec3};
 use pliant_avatar::Avatar;
@@ -57,7 +60,7 @@ pub struct Renderer {
     defaults: DefaultTextures,
     frame_uniforms: wgpu::Buffer,
     frame_bind_group: wgpu::BindGroup,
-    models: Vec<GpuModel>,
+    models: model_slots::ModelSlots,
     objects: ObjectLibrary,
     shadow: ShadowPass,
     debug: DebugOverlayPass,
@@ -124,7 +127,7 @@ impl Renderer {
             defaults,
             frame_uniforms,
             frame_bind_group,
-            models: Vec::new(),
+            models: model_slots::ModelSlots::default(),
             objects,
             shadow,
             debug,
@@ -172,21 +175,21 @@ impl Renderer {
         &self.targets.stream_view
     }
 
-    /// Uploads an avatar or glTF prop (once, at load time).
+    /// Uploads an avatar or glTF prop (once, at load time; [`Renderer::remove_model`] frees
+    /// it).
     pub fn add_model(
         &mut self,
         device: &wgpu::Device,
         queue: &wgpu::Queue,
         avatar: &Avatar,
     ) -> ModelId {
-        self.models.push(GpuModel::upload(
+        self.models.insert(GpuModel::upload(
             device,
             queue,
             &self.layouts,
             &self.defaults,
             avatar,
-        ));
-        ModelId(self.models.len() - 1)
+        ))
     }
 
     /// Uploads a viewer's item image for [`GiftShape::TexturedBox`] and [`GiftShape::Billboard`].
@@ -458,7 +461,9 @@ impl Renderer {
                 instance,
                 primitive,
             } => {
-                let model = &self.models[model];
+                let Some(model) = self.models.get(model) else {
+                    return;
+                };
                 let inst = &model.instances[instance];
                 let prim = &model.meshes[inst.mesh][primitive];
                 let mat = &model.materials[prim.material];

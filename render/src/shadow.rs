@@ -6,7 +6,8 @@
 use glam::Vec3;
 
 use crate::mtoon::MtoonLayouts;
-use crate::mtoon::pipelines::{DEPTH_FORMAT, SAMPLE_COUNT, SCENE_FORMAT};
+use crate::mtoon::pipelines::SCENE_FORMAT;
+use crate::pipeline::SimplePipeline;
 use crate::shader::ShaderKind;
 
 /// One blob (`BlobInstance` in shadow.wgsl).
@@ -52,46 +53,22 @@ pub(crate) struct ShadowPass {
 impl ShadowPass {
     pub(crate) fn new(device: &wgpu::Device, layouts: &MtoonLayouts) -> Self {
         let module = ShaderKind::Shadow.create_module(device);
-        let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
-            label: Some("shadow pipeline layout"),
-            bind_group_layouts: &[Some(&layouts.frame)],
-            immediate_size: 0,
-        });
-        let pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-            label: Some("blob shadow pipeline"),
-            layout: Some(&layout),
-            vertex: wgpu::VertexState {
-                module: &module,
-                entry_point: Some("vs_main"),
-                compilation_options: Default::default(),
-                buffers: &[Some(wgpu::VertexBufferLayout {
-                    array_stride: std::mem::size_of::<Blob>() as u64,
-                    step_mode: wgpu::VertexStepMode::Instance,
-                    attributes: &wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32, 2 => Float32],
-                })],
-            },
-            primitive: wgpu::PrimitiveState::default(),
-            depth_stencil: Some(wgpu::DepthStencilState {
-                format: DEPTH_FORMAT,
-                depth_write_enabled: Some(false),
-                depth_compare: Some(wgpu::CompareFunction::LessEqual),
-                stencil: wgpu::StencilState::default(),
-                bias: wgpu::DepthBiasState::default(),
+        let pipeline = SimplePipeline {
+            label: "blob shadow pipeline",
+            layout: &layouts.frame,
+            module: &module,
+            vertex_buffer: Some(wgpu::VertexBufferLayout {
+                array_stride: std::mem::size_of::<Blob>() as u64,
+                step_mode: wgpu::VertexStepMode::Instance,
+                attributes: &wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32, 2 => Float32],
             }),
-            multisample: wgpu::MultisampleState { count: SAMPLE_COUNT, mask: !0, alpha_to_coverage_enabled: false },
-            fragment: Some(wgpu::FragmentState {
-                module: &module,
-                entry_point: Some("fs_main"),
-                compilation_options: Default::default(),
-                targets: &[Some(wgpu::ColorTargetState {
-                    format: SCENE_FORMAT,
-                    blend: Some(wgpu::BlendState::PREMULTIPLIED_ALPHA_BLENDING),
-                    write_mask: wgpu::ColorWrites::ALL,
-                })],
-            }),
-            multiview_mask: None,
-            cache: None,
-        });
+            topology: wgpu::PrimitiveTopology::TriangleList,
+            // Hidden under a body or object: the floor quad is depth-tested.
+            scene_depth_test: Some(wgpu::CompareFunction::LessEqual),
+            format: SCENE_FORMAT,
+            blend: Some(wgpu::BlendState::PREMULTIPLIED_ALPHA_BLENDING),
+        }
+        .build(device);
         let instances = device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("blob shadows"),
             size: (MAX_BLOBS * std::mem::size_of::<Blob>()) as u64,

@@ -6,6 +6,7 @@
 use glam::Mat4;
 
 use crate::mesh::gpu::GpuMesh;
+use crate::pipeline::{storage_entry, uniform_entry};
 
 /// A morph target with a non-zero weight (`ActiveMorph` in skinning.wgsl).
 #[repr(C)]
@@ -33,32 +34,14 @@ pub(crate) fn active_morphs(weights: &[f32], out: &mut Vec<ActiveMorph>) {
 
 /// The bind group layout of skinning and morph inputs.
 pub(crate) fn bind_group_layout(device: &wgpu::Device) -> wgpu::BindGroupLayout {
-    let storage = |binding| wgpu::BindGroupLayoutEntry {
-        binding,
-        visibility: wgpu::ShaderStages::VERTEX,
-        ty: wgpu::BindingType::Buffer {
-            ty: wgpu::BufferBindingType::Storage { read_only: true },
-            has_dynamic_offset: false,
-            min_binding_size: None,
-        },
-        count: None,
-    };
+    let vertex = wgpu::ShaderStages::VERTEX;
     device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
         label: Some("skinning layout"),
         entries: &[
-            storage(0),
-            storage(1),
-            storage(2),
-            wgpu::BindGroupLayoutEntry {
-                binding: 3,
-                visibility: wgpu::ShaderStages::VERTEX,
-                ty: wgpu::BindingType::Buffer {
-                    ty: wgpu::BufferBindingType::Uniform,
-                    has_dynamic_offset: false,
-                    min_binding_size: None,
-                },
-                count: None,
-            },
+            storage_entry(0, vertex),
+            storage_entry(1, vertex),
+            storage_entry(2, vertex),
+            uniform_entry(3, vertex),
         ],
     })
 }

@@ -8,6 +8,9 @@
 //! read back.
 
 use crate::mtoon::pipelines::{DEPTH_FORMAT, SAMPLE_COUNT, SCENE_FORMAT};
+use crate::pipeline::{
+    BRANCH_PARAMS_USAGE, SimplePipeline, branch_params_entry, sampler_entry, texture_entry,
+};
 use crate::shader::ShaderKind;
 
 /// The stream texture's format (bytes are sRGB-encoded by the composite shader).
@@ -95,49 +98,27 @@ impl PresentPass {
         host_format: wgpu::TextureFormat,
     ) -> Self {
         let module = ShaderKind::StreamView.create_module(device);
+        let fragment = wgpu::ShaderStages::FRAGMENT;
         let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("present layout"),
             entries: &[
-                wgpu::BindGroupLayoutEntry {
-                    binding: 0,
-                    visibility: wgpu::ShaderStages::FRAGMENT,
-                    ty: wgpu::BindingType::Buffer {
-                        ty: wgpu::BufferBindingType::Uniform,
-                        has_dynamic_offset: false,
-                        min_binding_size: None,
-                    },
-                    count: None,
-                },
-                wgpu::BindGroupLayoutEntry {
-                    binding: 1,
-                    visibility: wgpu::ShaderStages::FRAGMENT,
-                    ty: wgpu::BindingType::Texture {
-                        sample_type: wgpu::TextureSampleType::Float { filterable: true },
-                        view_dimension: wgpu::TextureViewDimension::D2,
-                        multisampled: false,
-                    },
-                    count: None,
-                },
-                wgpu::BindGroupLayoutEntry {
-                    binding: 2,
-                    visibility: wgpu::ShaderStages::FRAGMENT,
-                    ty: wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Filtering),
-                    count: None,
-                },
+                branch_params_entry(0, fragment),
+                texture_entry(1, fragment, true),
+                sampler_entry(2, fragment),
             ],
         });
-        let pipeline = crate::shader::fullscreen_pipeline(
-            device,
+        let pipeline = SimplePipeline::fullscreen(
             "present pipeline",
             &layout,
             &module,
             host_format,
             Some(wgpu::BlendState::PREMULTIPLIED_ALPHA_BLENDING),
-        );
+        )
+        .build(device);
         let uniforms = device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("present uniforms"),
             size: std::mem::size_of::<PresentUniforms>() as u64,
-            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+            usage: BRANCH_PARAMS_USAGE,
             mapped_at_creation: false,
         });
         let srgb = if host_format.is_srgb() { 1.0 } else { 0.0 };

@@ -28,7 +28,8 @@ struct Material {
     uv_animation: vec4<f32>,
 };
 
-@group(2) @binding(0) var<uniform> material: Material;
+// Storage, not uniform: the shaders branch on it (render/src/pipeline.rs, branch_params_entry).
+@group(2) @binding(0) var<storage, read> material: Material;
 
 @group(3) @binding(0) var base_color_texture: texture_2d<f32>;
 @group(3) @binding(1) var shade_multiply_texture: texture_2d<f32>;

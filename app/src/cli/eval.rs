@@ -2,7 +2,7 @@
 
 use std::path::PathBuf;
 
-use pliant_eval::{EvalAvatar, Methods, hit, tracking};
+use pliant_eval::{EvalAvatar, Methods, hit, scenes, tracking};
 
 use super::inspect::load_avatar_arg;
 use super::output::{CliError, print_fields, print_report};
@@ -47,6 +47,23 @@ pub enum EvalWhich {
         /// k_stiff of the hit avatar; several comma-separated (e.g. `1,9`).
         #[arg(long, default_value = "1")]
         kstiff: String,
+    },
+    /// The paper's two-avatar scenes (§4.2) with a scripted partner: interpenetration,
+    /// displacements, who wins a pull; a CSV and a contact sheet per scene.
+    Scenes {
+        /// A scene (high-five, slap-weak, slap-strong, handshake, pull, punch,
+        /// falling-objects) or `all`.
+        #[arg(long, default_value = "all")]
+        scene: String,
+        /// A `.vrm`/`.glb` file, or `default` for the built-in avatar (both roles).
+        #[arg(long, default_value = "default")]
+        avatar: String,
+        /// Folder for the CSV, PNG and JSON files (created if missing); none without it.
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Print JSON instead of text.
+        #[arg(long)]
+        json: bool,
     },
 }
 
@@ -112,7 +129,42 @@ pub fn run(args: &EvalArgs) -> Result<(), CliError> {
             let report = hit::run(&options).map_err(CliError::usage)?;
             print_report(&report, common.json)
         }
+        EvalWhich::Scenes {
+            scene,
+            avatar,
+            out,
+            json,
+        } => run_scenes(scene, avatar, out.clone(), *json),
     }
+}
+
+/// `pliant eval scenes`: the same avatar in both roles; pictures when a GPU adapter exists
+/// (without one the numbers are still written and a line says the pictures were skipped).
+fn run_scenes(scene: &str, avatar: &str, out: Option<PathBuf>, json: bool) -> Result<(), CliError> {
+    let ids = if scene.eq_ignore_ascii_case("all") {
+        scenes::SceneId::ALL.to_vec()
+    } else {
+        vec![scenes::SceneId::parse(scene).ok_or_else(|| {
+            let names: Vec<&str> = scenes::SceneId::ALL.iter().map(|s| s.name()).collect();
+            CliError::usage(format!(
+                "--scene {scene:?}: expected {} or all",
+                names.join(", ")
+            ))
+        })?]
+    };
+    let avatar = load_avatar_arg(avatar).map_err(CliError::unusable)?;
+    let vertices = avatar.rest_vertices_by_bone();
+    let mut options =
+        scenes::ScenesOptions::new(EvalAvatar::new(&avatar.skeleton, Some(vertices.as_slice())));
+    options.scenes = ids;
+    options.models = Some([&avatar, &avatar]);
+    options.out_dir = out;
+    let report = scenes::run(&options).map_err(CliError::usage)?;
+    if json && let scenes::Pictures::Skipped(why) = &report.pictures {
+        // The text report carries this line itself; with --json stdout stays pure JSON.
+        eprintln!("pictures skipped: {why}");
+    }
+    print_report(&report, json)
 }
 
 fn parse_methods(name: &str) -> Result<Methods, CliError> {

@@ -14,7 +14,8 @@ use super::command::{FilePurpose, UiCommand};
 use super::jobs::{JobResult, Jobs};
 use super::panels::controller_selector;
 use super::panels::{
-    AvatarPanel, GiftsPanel, InputPanel, OutputPanel, PanelCx, PhysicsPanel, StatsPanel,
+    AvatarPanel, GiftsPanel, InputPanel, OutputPanel, PanelCx, PhysicsPanel, ScenesPanel,
+    StatsPanel,
 };
 use super::stream_window::StreamWindow;
 use super::view3d::{self, SceneView, ViewResources};
@@ -34,16 +35,18 @@ enum Tab {
     Avatar,
     Input,
     Physics,
+    Scenes,
     Output,
     Gifts,
     Stats,
 }
 
 impl Tab {
-    const ALL: [Tab; 6] = [
+    const ALL: [Tab; 7] = [
         Tab::Avatar,
         Tab::Input,
         Tab::Physics,
+        Tab::Scenes,
         Tab::Output,
         Tab::Gifts,
         Tab::Stats,
@@ -54,6 +57,7 @@ impl Tab {
             Tab::Avatar => "Avatar",
             Tab::Input => "Input",
             Tab::Physics => "Physics",
+            Tab::Scenes => "Scenes",
             Tab::Output => "Output",
             Tab::Gifts => "Gifts",
             Tab::Stats => "Stats",
@@ -75,6 +79,7 @@ pub struct PliantApp {
     avatar_panel: AvatarPanel,
     input_panel: InputPanel,
     physics_panel: PhysicsPanel,
+    scenes_panel: ScenesPanel,
     output_panel: OutputPanel,
     gifts_panel: GiftsPanel,
     stats_panel: StatsPanel,
@@ -192,6 +197,7 @@ impl PliantApp {
             avatar_panel: AvatarPanel::default(),
             input_panel: InputPanel::default(),
             physics_panel: PhysicsPanel,
+            scenes_panel: ScenesPanel::default(),
             output_panel: OutputPanel::default(),
             gifts_panel: GiftsPanel::default(),
             stats_panel: StatsPanel,
@@ -341,6 +347,7 @@ impl PliantApp {
             Tab::Avatar => self.avatar_panel.ui(ui, &mut cx),
             Tab::Input => self.input_panel.ui(ui, &mut cx),
             Tab::Physics => self.physics_panel.ui(ui, &mut cx),
+            Tab::Scenes => self.scenes_panel.ui(ui, &mut cx),
             Tab::Output => self.output_panel.ui(ui, &mut cx, self.stream.open),
             Tab::Gifts => self.gifts_panel.ui(ui, &mut cx),
             Tab::Stats => self.stats_panel.ui(ui, &mut cx),

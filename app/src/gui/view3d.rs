@@ -2,7 +2,10 @@
 //! callback. Each window builds a [`FrameRequest`] from the newest snapshot (blending the last
 //! two steps); the callback's prepare hook uploads what is new, writes the frame's buffers
 //! and encodes the stream passes (once per distinct frame, however many windows show it);
-//! its paint hook only draws the finished stream texture into the window's pass.
+//! its paint hook only draws the finished stream texture into the window's pass. Spring
+//! bones swing on the drawn pose ([`springs`]); a replaced avatar's GPU model is freed.
+
+mod springs;
 
 use std::collections::HashMap;
 use std::path::PathBuf;
@@ -17,6 +20,7 @@ use pliant_render::{
     ItemTextureId, MeterConfig, ModelId, Renderer,
 };
 
+use self::springs::SpringBones;
 use crate::api::GiftShape;
 use crate::runtime::{LatencyProbe, SnapshotCell};
 use crate::settings::{BackgroundSetting, StreamSettings};
@@ -63,6 +67,8 @@ pub(crate) struct SceneView {
     clock: SourceClock,
     stream: Arc<Mutex<StreamSettings>>,
     started: Instant,
+    /// Shared by every window's view of the scene: the chains step once per view time.
+    springs: Arc<Mutex<SpringBones>>,
 }
 
 impl SceneView {
@@ -78,6 +84,7 @@ impl SceneView {
             clock,
             stream: Arc::new(Mutex::new(stream)),
             started: Instant::now(),
+            springs: Arc::default(),
         }
     }
 
@@ -102,9 +109,13 @@ impl SceneView {
         let alpha = snapshot.alpha_at(now);
         let mut avatars = Vec::new();
         let mut meter_index = 0;
+        let time_s = self.started.elapsed().as_secs_f64();
+        let mut springs = self.springs.lock().unwrap_or_else(PoisonError::into_inner);
         for view in &snapshot.avatars {
             let pose = view.pose_at(alpha);
-            let node_world = view.model.node_world_matrices(&pose);
+            let key = (view.slot, view.twin, view.model_generation);
+            let mut node_world = view.model.node_world_matrices(&pose);
+            springs.apply(key, &view.model, time_s, &mut node_world);
             let meter = (stream.meter && !view.twin).then(|| {
                 let mut meter = MeterConfig::default();
                 if meter_index > 0 {
@@ -114,7 +125,7 @@ impl SceneView {
                 meter
             });
             avatars.push(AvatarDraw {
-                key: (view.slot, view.twin, view.model_generation),
+                key,
                 model: Arc::clone(&view.model),
                 node_world,
                 expressions: view.expressions.clone(),
@@ -122,6 +133,8 @@ impl SceneView {
                 meter,
             });
         }
+        springs.retain(|key| avatars.iter().any(|a| a.key == *key));
+        drop(springs);
         let gifts = snapshot
             .gifts
             .iter()
@@ -153,7 +166,7 @@ impl SceneView {
             camera,
             background,
             background_image,
-            time_s: self.started.elapsed().as_secs_f32(),
+            time_s: time_s as f32,
         }))
     }
 }
@@ -256,6 +269,15 @@ impl ViewResources {
             time_s: request.time_s,
             ..FrameData::default()
         };
+        // A body no longer drawn (its avatar replaced: a new generation) frees its GPU model.
+        let renderer = &mut self.renderer;
+        self.models.retain(|key, id| {
+            let drawn = request.avatars.iter().any(|a| a.key == *key);
+            if !drawn {
+                renderer.remove_model(*id);
+            }
+            drawn
+        });
         for draw in &request.avatars {
             let renderer = &mut self.renderer;
             let model = *self

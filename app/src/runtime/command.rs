@@ -9,6 +9,7 @@ use std::sync::Arc;
 use pliant_avatar::Avatar;
 use pliant_sim::{Controller, SimConfig};
 
+use super::scene::ScenePreset;
 use crate::api::{ApiCommand, ThrowOrder};
 use crate::settings::SourceSetting;
 
@@ -89,6 +90,11 @@ pub enum Command {
     SetObjectCap(u32),
     /// Plays the falling-object scene on every avatar.
     DropObject(FallingObject),
+    /// Plays one of the paper's two-avatar scenes (§4.2) with the scripted partner in
+    /// slot 1 (replaces the stage until [`Command::StopScene`]).
+    PlayScene(ScenePreset),
+    /// Stops the playing scene and puts the usual stage back.
+    StopScene,
     /// Starts (`Some`) or stops the VMC sender.
     SetVmcOutput(Option<SocketAddr>),
     /// Turns automatic blinking on or off.

@@ -23,6 +23,7 @@ mod gifts;
 mod headless;
 mod latency;
 mod performer;
+mod scene;
 mod sim_loop;
 mod snapshot;
 mod source;
@@ -30,6 +31,7 @@ mod source;
 pub use command::{Command, FallingObject, Playback, Slot};
 pub use headless::{AvatarChoice, HeadlessServer, ServeOptions, serve_headless};
 pub use latency::LatencyProbe;
+pub use scene::{ScenePreset, SubjectMotion};
 pub use snapshot::{
     AvatarView, GiftView, PlaybackView, RuntimeStats, Snapshot, SnapshotCell, SourceView,
     blend_poses,
@@ -254,6 +256,7 @@ impl Runtime {
             stats: RuntimeStats::default(),
             latency: latency::Smoothed::default(),
             rate_window: (Instant::now(), 0, 0.0),
+            scene: None,
         };
         for e in errors {
             let _ = notices_tx.send(Notice::Error(e));

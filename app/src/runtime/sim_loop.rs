@@ -59,6 +59,8 @@ pub(crate) struct SimLoop {
     pub(crate) stats: RuntimeStats,
     pub(crate) latency: Smoothed,
     pub(crate) rate_window: (Instant, u64, f32),
+    /// The §4.2 scene preset being played (see `scene.rs`).
+    pub(crate) scene: Option<super::scene::LiveScene>,
 }
 
 impl SimLoop {
@@ -100,11 +102,13 @@ impl SimLoop {
         for performer in &mut self.performers {
             performer.drive(&mut self.world, now_s);
         }
+        self.drive_scene();
         self.spawn_due_gifts();
         self.world.step();
         for performer in &mut self.performers {
             performer.read_back(&self.world);
         }
+        self.read_back_scene();
         self.report_hits();
         self.send_vmc();
         self.publish(now_s);
@@ -255,6 +259,8 @@ impl SimLoop {
                 self.trim_to_cap();
             }
             Command::DropObject(kind) => self.drop_object(kind),
+            Command::PlayScene(preset) => self.play_scene(preset),
+            Command::StopScene => self.stop_scene(),
             Command::SetVmcOutput(target) => self.set_vmc_output(target),
             Command::SetAutoBlink(on) => {
                 self.auto_blink = on;
@@ -347,6 +353,8 @@ impl SimLoop {
     /// Removes every body and adds them again at their stage places: left to right, each
     /// performer's ONEWAY twin (in compare mode) then the performer.
     pub(crate) fn relayout(&mut self) {
+        // A playing scene owns the stage; any change of it ends the scene.
+        self.drop_scene();
         for p in &mut self.performers {
             p.remove_bodies(&mut self.world);
         }
@@ -549,6 +557,7 @@ impl SimLoop {
         for p in &mut self.performers {
             avatars.extend(p.views(&self.world, now_s));
         }
+        avatars.extend(self.scene_views());
         let gifts = self
             .world
             .gifts()

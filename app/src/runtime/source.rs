@@ -1,7 +1,10 @@
-//! A slot's motion source: a scripted demo motion (through IK), VMC from another app, a BVH
-//! file or a pliant recording (both with play/pause/scrub/loop), or standing still. Live
-//! sources receive on their own threads (the input crate's); file sources are read here, on
-//! the sim thread, which only indexes frames already in memory.
+//! A slot's motion source: a scripted demo motion (through IK), VMC from another app, a HID
+//! gamepad or headset ([`hid`]), a BVH file or a pliant recording (both with
+//! play/pause/scrub/loop), or standing still. Live sources receive on their own threads (the
+//! input crate's); file sources are read here, on the sim thread, which only indexes frames
+//! already in memory.
+
+mod hid;
 
 use std::io::BufReader;
 use std::path::Path;
@@ -14,6 +17,7 @@ use pliant_input::recording::frames::{FramePlayer, read_frames};
 use pliant_input::vmc::{VmcReceiver, VmcReceiverConfig};
 use pliant_input::{Liveness, SourceClock, TrackingFrame, TrackingSource};
 
+use self::hid::HidMotion;
 use super::snapshot::PlaybackView;
 use crate::settings::SourceSetting;
 
@@ -47,6 +51,8 @@ pub(crate) enum InputSource {
     Scripted { motion: Motion, started_s: f64 },
     /// The VMC receiver (its own socket thread).
     Vmc(Box<VmcReceiver>),
+    /// A HID device around a standing pose (its own reading thread).
+    Hid(Box<HidMotion>),
     /// A BVH file or recording.
     File(FilePlayback),
     /// Rest pose.
@@ -75,6 +81,12 @@ impl InputSource {
                     .map(|r| InputSource::Vmc(Box::new(r)))
                     .map_err(|e| format!("cannot listen for VMC on port {port}: {e}"))
             }
+            SourceSetting::Hid {
+                path,
+                vendor_id,
+                product_id,
+            } => HidMotion::open(path, *vendor_id, *product_id, skeleton, clock)
+                .map(|h| InputSource::Hid(Box::new(h))),
             SourceSetting::Bvh { path } => open_bvh(path, skeleton),
             SourceSetting::Recording { path } => open_recording(path),
             SourceSetting::Idle => Ok(InputSource::Idle),
@@ -86,6 +98,7 @@ impl InputSource {
         match self {
             InputSource::Scripted { motion, .. } => format!("scripted {}", motion.name()),
             InputSource::Vmc(r) => r.describe(),
+            InputSource::Hid(h) => h.describe(),
             InputSource::File(f) => match &f.kind {
                 FileKind::Bvh(p) => p.describe(),
                 FileKind::Recording(p) => p.describe(),
@@ -98,14 +111,16 @@ impl InputSource {
     pub(crate) fn liveness(&self, now_s: f64) -> Liveness {
         match self {
             InputSource::Vmc(r) => r.liveness(now_s),
+            InputSource::Hid(h) => h.liveness(now_s),
             _ => Liveness::Live,
         }
     }
 
-    /// Datagrams received so far (VMC), for the packets/s display.
+    /// Datagrams (VMC) or reports (HID) received so far, for the packets/s display.
     pub(crate) fn packet_count(&self) -> Option<u64> {
         match self {
             InputSource::Vmc(r) => Some(r.counters().packets),
+            InputSource::Hid(h) => Some(h.report_count()),
             _ => None,
         }
     }
@@ -141,6 +156,7 @@ impl InputSource {
                 Some(Sample::Targets(Box::new(motion.targets(skeleton, t))))
             }
             InputSource::Vmc(r) => r.frame_at(now_s).map(|f| Sample::Frame(Box::new(f))),
+            InputSource::Hid(h) => h.frame().map(|f| Sample::Frame(Box::new(f))),
             InputSource::File(f) => f.frame(now_s).map(|f| Sample::Frame(Box::new(f))),
             InputSource::Idle => Some(Sample::Targets(Box::new(ThreePointTargets::rest(skeleton)))),
         }

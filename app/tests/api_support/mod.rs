@@ -1,6 +1,6 @@
 //! Shared helpers for the gift API tests: a stand-in runtime ("fake sim") that drains
 //! commands at a fixed tick and publishes state, and a tiny blocking HTTP/1.1 client over
-//! real loopback sockets. Every loop here is bounded in time.
+//! real loopback sockets; WebSocket helpers in [`ws`]. Every loop here is bounded in time.
 
 #![allow(dead_code, reason = "each test file uses a different subset")]
 
@@ -16,6 +16,8 @@ use pliant_app::api::{
     GiftCatalogue, HitPublisher, RuntimeEnd, SharedCatalogue,
 };
 use serde_json::Value;
+
+pub mod ws;
 
 /// The longest any fake sim runs, whatever the test does.
 const SIM_MAX_RUN: Duration = Duration::from_secs(120);

@@ -1,6 +1,7 @@
 //! HID devices through hidapi: enumeration, pure report decoders (DualShock 4, DualSense,
-//! PS VR, Rift), a complementary filter for IMU head orientation, and a reading thread that
-//! reports a device that disappears instead of failing.
+//! PS VR, Rift), a complementary filter for IMU orientation, the pure per-device decode
+//! state ([`HidTrack`]: triggers, buttons, head or pad orientation), and a reading thread
+//! that reports a device that disappears instead of failing.
 //!
 //! hidapi is built with `linux-native-basic-udev` (pure Rust, no system libudev). Opening
 //! `/dev/hidraw*` needs read permission (a udev rule or root).
@@ -13,11 +14,13 @@ pub mod gamepad;
 pub mod psvr;
 pub mod rift;
 pub mod source;
+pub mod track;
 
 pub use enumerate::{DeviceModel, HidDeviceInfo, classify, list_devices};
 pub use filter::{ComplementaryFilter, ImuSample};
 pub use gamepad::{PadButtons, PadReportKind, PadState};
 pub use source::{HidSource, HidStatus, ReportReader};
+pub use track::{HidTrack, NEUTRAL_HEAD_IN_WORLD, WORLD_FROM_DEVICE_AXES};
 
 /// Why a report could not be decoded.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]

@@ -6,27 +6,22 @@
 //! report and the PS VR power-on / VR-mode commands. Without them a headset may stop
 //! streaming unless another program keeps it awake.
 
-use std::sync::atomic::{AtomicBool, Ordering};
-use std::sync::{Arc, Mutex, MutexGuard};
-use std::thread::JoinHandle;
+use std::ops::ControlFlow;
+use std::sync::{Mutex, MutexGuard};
 
-use glam::Vec3;
-use pliant_avatar::RigidTransform;
+use glam::Quat;
 
-use super::ds4::decode_ds4;
-use super::dualsense::decode_dualsense;
+use super::HidError;
 use super::enumerate::{DeviceModel, HidDeviceInfo};
-use super::filter::ComplementaryFilter;
-use super::psvr::{PSVR_TICK_BITS, decode_psvr};
-use super::rift::decode_rift;
-use super::{HidDecodeError, HidError};
+use super::track::HidTrack;
 use crate::frame::{LOST_AFTER_S, Liveness, SourceClock, TrackingFrame, TrackingSource};
-
-/// Where a headset IMU's head is placed (it has no position): the mannequin's head joint.
-pub const NEUTRAL_HEAD_IN_WORLD: Vec3 = Vec3::new(0.0, 1.45, 0.0);
+use crate::worker::{PollThread, lock_recovering};
 
 /// How long one read waits before checking for shutdown, ms.
 const READ_TIMEOUT_MS: i32 = 50;
+
+/// Largest report read (every layout we decode is ≤ 78 bytes).
+const MAX_REPORT: usize = 128;
 
 /// Something reports can be read from: a hidapi device, or a replay in tests.
 pub trait ReportReader: Send + 'static {
@@ -57,98 +52,6 @@ pub enum HidStatus {
     Stopped,
 }
 
-/// Pure decode state of one device: reports in, frame out.
-#[derive(Clone, Debug)]
-pub struct HidTrack {
-    model: DeviceModel,
-    filter: ComplementaryFilter,
-    frame: Option<TrackingFrame>,
-    /// Reports decoded.
-    pub reports: u64,
-    /// Reports rejected by the decoder.
-    pub decode_errors: u64,
-    last_at: Option<f64>,
-}
-
-impl HidTrack {
-    /// Fresh state for a model.
-    pub fn new(model: DeviceModel) -> Self {
-        let tick_bits = if model == DeviceModel::Psvr {
-            PSVR_TICK_BITS
-        } else {
-            32
-        };
-        Self {
-            model,
-            filter: ComplementaryFilter::new(tick_bits),
-            frame: None,
-            reports: 0,
-            decode_errors: 0,
-            last_at: None,
-        }
-    }
-
-    /// Decodes one report received at `now` into the frame. Gamepads set both hands'
-    /// analog triggers (L2 left, R2 right) and buttons; headsets set the head orientation
-    /// (complementary filter) at [`NEUTRAL_HEAD_IN_WORLD`].
-    pub fn apply_report(&mut self, report: &[u8], now: f64) -> Result<(), HidDecodeError> {
-        let result = self.decode_into_frame(report, now);
-        match result {
-            Ok(()) => {
-                self.reports += 1;
-                self.last_at = Some(now);
-            }
-            Err(_) => self.decode_errors += 1,
-        }
-        result
-    }
-
-    fn decode_into_frame(&mut self, report: &[u8], now: f64) -> Result<(), HidDecodeError> {
-        let samples = match self.model {
-            DeviceModel::DualShock4 | DeviceModel::DualSense => {
-                let pad = if self.model == DeviceModel::DualShock4 {
-                    decode_ds4(report)?
-                } else {
-                    decode_dualsense(report)?
-                };
-                let frame = self.frame.get_or_insert_with(TrackingFrame::default);
-                pad.apply_to(frame);
-                frame.timestamp = now;
-                return Ok(());
-            }
-            DeviceModel::Psvr => decode_psvr(report)?.samples.to_vec(),
-            DeviceModel::RiftDk1 | DeviceModel::RiftDk2 | DeviceModel::RiftCv1 => {
-                decode_rift(report)?.samples
-            }
-        };
-        for sample in &samples {
-            self.filter.update_sample(sample);
-        }
-        let frame = self.frame.get_or_insert_with(TrackingFrame::default);
-        frame.head = Some(RigidTransform::new(
-            NEUTRAL_HEAD_IN_WORLD,
-            self.filter.orientation(),
-        ));
-        frame.timestamp = now;
-        Ok(())
-    }
-
-    /// Zeroes the headset's yaw.
-    pub fn recentre(&mut self) {
-        self.filter.recentre();
-    }
-
-    /// The latest frame.
-    pub fn frame(&self) -> Option<&TrackingFrame> {
-        self.frame.as_ref()
-    }
-
-    /// When the last good report arrived.
-    pub fn last_at(&self) -> Option<f64> {
-        self.last_at
-    }
-}
-
 struct Shared {
     track: HidTrack,
     status: HidStatus,
@@ -156,9 +59,8 @@ struct Shared {
 
 /// A HID device read on its own thread. Dropping it stops the thread.
 pub struct HidSource {
-    shared: Arc<Mutex<Shared>>,
-    stop: Arc<AtomicBool>,
-    thread: Option<JoinHandle<()>>,
+    thread: PollThread<Shared>,
+    model: DeviceModel,
     name: String,
 }
 
@@ -180,39 +82,43 @@ impl HidSource {
             })
         })?;
         let device = api.open_path(&path)?;
-        let name = info.product.clone().unwrap_or_else(|| format!("{model:?}"));
-        Self::spawn(device, model, name, clock)
+        Self::spawn(device, model, info.display_name(), clock)
     }
 
     /// Starts reading from any [`ReportReader`].
     pub fn spawn(
-        reader: impl ReportReader,
+        mut reader: impl ReportReader,
         model: DeviceModel,
         name: String,
         clock: SourceClock,
     ) -> Result<Self, HidError> {
-        let shared = Arc::new(Mutex::new(Shared {
+        let state = Shared {
             track: HidTrack::new(model),
             status: HidStatus::Running,
-        }));
-        let stop = Arc::new(AtomicBool::new(false));
-        let thread = std::thread::Builder::new()
-            .name(format!("hid-{model:?}"))
-            .spawn({
-                let shared = Arc::clone(&shared);
-                let stop = Arc::clone(&stop);
-                move || read_loop(reader, &shared, &stop, clock)
-            })?;
+        };
+        let mut buf = [0_u8; MAX_REPORT];
+        let thread = PollThread::spawn(format!("hid-{model:?}"), state, move |shared| {
+            read_one(&mut reader, &mut buf, shared, clock)
+        })?;
         Ok(Self {
-            shared,
-            stop,
-            thread: Some(thread),
+            thread,
+            model,
             name,
         })
     }
 
     fn lock(&self) -> MutexGuard<'_, Shared> {
-        self.shared.lock().unwrap_or_else(|p| p.into_inner())
+        self.thread.lock()
+    }
+
+    /// The device model.
+    pub fn model(&self) -> DeviceModel {
+        self.model
+    }
+
+    /// The device's name (its product string, or the model).
+    pub fn name(&self) -> &str {
+        &self.name
     }
 
     /// The reading thread's state.
@@ -225,33 +131,36 @@ impl HidSource {
         self.lock().track.frame().cloned()
     }
 
+    /// The device's rotation in our world ([`HidTrack::orientation`]).
+    pub fn orientation(&self) -> Option<Quat> {
+        self.lock().track.orientation()
+    }
+
+    /// The latest frame and the device orientation, read together.
+    pub fn frame_and_orientation(&self) -> Option<(TrackingFrame, Option<Quat>)> {
+        let shared = self.lock();
+        let frame = shared.track.frame()?.clone();
+        Some((frame, shared.track.orientation()))
+    }
+
     /// `(reports decoded, reports rejected)`.
     pub fn counts(&self) -> (u64, u64) {
         let shared = self.lock();
         (shared.track.reports, shared.track.decode_errors)
     }
 
-    /// Zeroes a headset's yaw.
+    /// Zeroes a headset's yaw; makes a pad's current orientation the reference.
     pub fn recentre(&self) {
         self.lock().track.recentre();
     }
 
     /// Stops the thread and waits for it.
     pub fn stop(mut self) {
-        self.shutdown();
-    }
-
-    fn shutdown(&mut self) {
-        self.stop.store(true, Ordering::Relaxed);
-        if let Some(thread) = self.thread.take() {
-            let _ = thread.join();
+        self.thread.shutdown();
+        let mut shared = self.lock();
+        if shared.status == HidStatus::Running {
+            shared.status = HidStatus::Stopped;
         }
-    }
-}
-
-impl Drop for HidSource {
-    fn drop(&mut self) {
-        self.shutdown();
     }
 }
 
@@ -280,32 +189,41 @@ impl TrackingSource for HidSource {
     }
 }
 
-fn read_loop(
-    mut reader: impl ReportReader,
-    shared: &Mutex<Shared>,
-    stop: &AtomicBool,
-    clock: SourceClock,
-) {
-    let mut buf = [0_u8; 128];
-    while !stop.load(Ordering::Relaxed) {
-        match reader.read_report(&mut buf, READ_TIMEOUT_MS) {
-            Ok(0) => {}
-            Ok(n) => {
-                let now = clock.now();
-                let mut shared = shared.lock().unwrap_or_else(|p| p.into_inner());
-                if let Err(e) = shared.track.apply_report(&buf[..n.min(buf.len())], now) {
-                    tracing::trace!("HID report dropped: {e}");
-                }
-            }
-            Err(reason) => {
-                tracing::warn!("HID device lost: {reason}");
-                shared.lock().unwrap_or_else(|p| p.into_inner()).status =
-                    HidStatus::Disconnected { reason };
-                return;
-            }
+impl HidDeviceInfo {
+    /// A name to show: the product string, else the model, else `vvvv:pppp`.
+    pub fn display_name(&self) -> String {
+        match (&self.product, self.model) {
+            (Some(product), _) if !product.trim().is_empty() => product.trim().to_owned(),
+            (_, Some(model)) => format!("{model:?}"),
+            _ => format!("{:04x}:{:04x}", self.vendor_id, self.product_id),
         }
     }
-    shared.lock().unwrap_or_else(|p| p.into_inner()).status = HidStatus::Stopped;
+}
+
+/// Waits up to one read timeout for a report and decodes it; a read error ends the thread
+/// with the device marked disconnected.
+fn read_one(
+    reader: &mut impl ReportReader,
+    buf: &mut [u8],
+    shared: &Mutex<Shared>,
+    clock: SourceClock,
+) -> ControlFlow<()> {
+    match reader.read_report(buf, READ_TIMEOUT_MS) {
+        Ok(0) => ControlFlow::Continue(()),
+        Ok(n) => {
+            let now = clock.now();
+            let mut shared = lock_recovering(shared);
+            if let Err(e) = shared.track.apply_report(&buf[..n.min(buf.len())], now) {
+                tracing::trace!("HID report dropped: {e}");
+            }
+            ControlFlow::Continue(())
+        }
+        Err(reason) => {
+            tracing::warn!("HID device lost: {reason}");
+            lock_recovering(shared).status = HidStatus::Disconnected { reason };
+            ControlFlow::Break(())
+        }
+    }
 }
 
 #[cfg(test)]
@@ -326,6 +244,16 @@ mod tests {
                 }
                 None => Err("device disconnected".into()),
             }
+        }
+    }
+
+    /// Never sends anything (a pad that stays silent).
+    struct Silent;
+
+    impl ReportReader for Silent {
+        fn read_report(&mut self, _buf: &mut [u8], timeout_ms: i32) -> Result<usize, String> {
+            std::thread::sleep(Duration::from_millis(timeout_ms.unsigned_abs().into()));
+            Ok(0)
         }
     }
 
@@ -361,6 +289,7 @@ mod tests {
         let frame = source.frame_at(clock.now()).expect("held");
         assert_eq!(frame.right.trigger, Some(1.0));
         assert_eq!(frame.buttons.get("cross"), Some(&true));
+        assert!(source.orientation().is_some(), "the USB report has the IMU");
         assert!(matches!(
             source.liveness(clock.now()),
             Liveness::Lost { .. }
@@ -368,28 +297,33 @@ mod tests {
     }
 
     #[test]
-    fn headset_reports_drive_the_head_orientation() {
-        let mut track = HidTrack::new(DeviceModel::RiftDk2);
-        for i in 0..200_u32 {
-            track
-                .apply_report(
-                    &crate::hid::rift::fixtures::dk2(i * 2000),
-                    f64::from(i) * 0.002,
-                )
-                .expect("decodes");
-        }
-        let head = track.frame().and_then(|f| f.head).expect("head");
-        assert_eq!(head.translation, NEUTRAL_HEAD_IN_WORLD);
-        // The fixture turns at −0.5 rad/s about Y (gravity along Y): 0.4 s ≈ −0.2 rad yaw.
-        let yaw = (head.rotation * Vec3::Z)
-            .x
-            .atan2((head.rotation * Vec3::Z).z);
-        assert!((yaw + 0.2).abs() < 0.02, "{yaw}");
-        let mut psvr = HidTrack::new(DeviceModel::Psvr);
-        psvr.apply_report(&crate::hid::psvr::fixtures::level_turning(0, 0), 0.0)
-            .expect("psvr");
-        assert!(psvr.frame().and_then(|f| f.head).is_some());
-        assert!(psvr.apply_report(&[1, 2, 3], 0.0).is_err());
-        assert_eq!(psvr.decode_errors, 1);
+    fn a_silent_device_is_never_seen_and_stops_on_request() {
+        let clock = SourceClock::start();
+        let source =
+            HidSource::spawn(Silent, DeviceModel::Psvr, "headset".into(), clock).expect("spawn");
+        assert_eq!(source.liveness(clock.now()), Liveness::NeverSeen);
+        assert_eq!(source.frame_and_orientation(), None);
+        assert_eq!(source.status(), HidStatus::Running);
+        let started = Instant::now();
+        source.stop();
+        assert!(started.elapsed() < Duration::from_secs(1), "stop is prompt");
+    }
+
+    #[test]
+    fn display_names_fall_back_to_the_model_and_ids() {
+        let mut info = HidDeviceInfo {
+            path: "/dev/hidraw0".into(),
+            vendor_id: 0x054C,
+            product_id: 0x09CC,
+            interface: 3,
+            product: Some(" Wireless Controller ".into()),
+            serial: None,
+            model: Some(DeviceModel::DualShock4),
+        };
+        assert_eq!(info.display_name(), "Wireless Controller");
+        info.product = None;
+        assert_eq!(info.display_name(), "DualShock4");
+        info.model = None;
+        assert_eq!(info.display_name(), "054c:09cc");
     }
 }

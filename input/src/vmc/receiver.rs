@@ -6,16 +6,16 @@
 use std::fs::File;
 use std::io::{self, BufWriter};
 use std::net::{SocketAddr, UdpSocket};
+use std::ops::ControlFlow;
 use std::path::Path;
-use std::sync::atomic::{AtomicBool, Ordering};
-use std::sync::{Arc, Mutex, MutexGuard};
-use std::thread::JoinHandle;
+use std::sync::{Mutex, MutexGuard};
 use std::time::Duration;
 
 use super::VmcError;
 use super::state::{DeviceRoles, VmcCounters, VmcState};
 use crate::frame::{LOST_AFTER_S, Liveness, SourceClock, TrackingFrame, TrackingSource};
 use crate::recording::packets::{PacketLogHeader, PacketRecorder};
+use crate::worker::{PollThread, lock_recovering};
 
 /// The Marionette port VMC performers send to.
 pub const DEFAULT_PORT: u16 = 39539;
@@ -71,9 +71,7 @@ struct Shared {
 
 /// A running VMC receiver. Dropping it stops the socket thread.
 pub struct VmcReceiver {
-    shared: Arc<Mutex<Shared>>,
-    stop: Arc<AtomicBool>,
-    thread: Option<JoinHandle<()>>,
+    thread: PollThread<Shared>,
     local_addr: SocketAddr,
     clock: SourceClock,
     lost_after_s: f64,
@@ -88,23 +86,19 @@ impl VmcReceiver {
         })?;
         socket.set_read_timeout(Some(POLL_INTERVAL))?;
         let local_addr = socket.local_addr()?;
-        let shared = Arc::new(Mutex::new(Shared {
+        let state = Shared {
             state: VmcState::with_roles(config.roles),
             ..Shared::default()
-        }));
-        let stop = Arc::new(AtomicBool::new(false));
-        let thread = std::thread::Builder::new()
-            .name(format!("vmc-receiver-{}", local_addr.port()))
-            .spawn({
-                let shared = Arc::clone(&shared);
-                let stop = Arc::clone(&stop);
-                let clock = config.clock;
-                move || receive_loop(&socket, &shared, &stop, clock)
-            })?;
+        };
+        let clock = config.clock;
+        let mut buffer = vec![0_u8; MAX_DATAGRAM];
+        let thread = PollThread::spawn(
+            format!("vmc-receiver-{}", local_addr.port()),
+            state,
+            move |shared| receive_one(&socket, &mut buffer, shared, clock),
+        )?;
         Ok(Self {
-            shared,
-            stop,
-            thread: Some(thread),
+            thread,
             local_addr,
             clock: config.clock,
             lost_after_s: config.lost_after_s,
@@ -122,11 +116,7 @@ impl VmcReceiver {
     }
 
     fn lock(&self) -> MutexGuard<'_, Shared> {
-        // A panic while holding the lock cannot leave the state half-written in a way that
-        // matters more than losing it, so recover the guard.
-        self.shared
-            .lock()
-            .unwrap_or_else(|poisoned| poisoned.into_inner())
+        self.thread.lock()
     }
 
     /// The latest frame (held after the sender stops), or `None` before any valid message.
@@ -173,20 +163,7 @@ impl VmcReceiver {
 
     /// Stops the thread and waits for it.
     pub fn stop(mut self) {
-        self.shutdown();
-    }
-
-    fn shutdown(&mut self) {
-        self.stop.store(true, Ordering::Relaxed);
-        if let Some(thread) = self.thread.take() {
-            let _ = thread.join();
-        }
-    }
-}
-
-impl Drop for VmcReceiver {
-    fn drop(&mut self) {
-        self.shutdown();
+        self.thread.shutdown();
     }
 }
 
@@ -204,34 +181,38 @@ impl TrackingSource for VmcReceiver {
     }
 }
 
-fn receive_loop(socket: &UdpSocket, shared: &Mutex<Shared>, stop: &AtomicBool, clock: SourceClock) {
-    let mut buffer = vec![0_u8; MAX_DATAGRAM];
-    while !stop.load(Ordering::Relaxed) {
-        match socket.recv_from(&mut buffer) {
-            Ok((len, _from)) => {
-                let now = clock.now();
-                let bytes = &buffer[..len];
-                let mut guard = shared.lock().unwrap_or_else(|p| p.into_inner());
-                let shared = &mut *guard;
-                shared.state.apply_datagram(bytes, now);
-                if let Some(recorder) = shared.recorder.as_mut()
-                    && let Err(e) = recorder.record(now, bytes)
-                {
-                    tracing::warn!("VMC packet recording stopped: {e}");
-                    shared.recording_error = Some(e.to_string());
-                    shared.recorder = None;
-                }
-            }
-            Err(e)
-                if matches!(
-                    e.kind(),
-                    io::ErrorKind::WouldBlock | io::ErrorKind::TimedOut
-                ) => {}
-            Err(e) => {
-                // e.g. ICMP port-unreachable echoes on some platforms: keep listening.
-                tracing::debug!("VMC receive error: {e}");
-                std::thread::sleep(POLL_INTERVAL);
+/// Waits up to one poll interval for a datagram and applies it (and logs it when recording).
+fn receive_one(
+    socket: &UdpSocket,
+    buffer: &mut [u8],
+    shared: &Mutex<Shared>,
+    clock: SourceClock,
+) -> ControlFlow<()> {
+    match socket.recv_from(buffer) {
+        Ok((len, _from)) => {
+            let now = clock.now();
+            let bytes = &buffer[..len];
+            let mut guard = lock_recovering(shared);
+            let shared = &mut *guard;
+            shared.state.apply_datagram(bytes, now);
+            if let Some(recorder) = shared.recorder.as_mut()
+                && let Err(e) = recorder.record(now, bytes)
+            {
+                tracing::warn!("VMC packet recording stopped: {e}");
+                shared.recording_error = Some(e.to_string());
+                shared.recorder = None;
             }
         }
+        Err(e)
+            if matches!(
+                e.kind(),
+                io::ErrorKind::WouldBlock | io::ErrorKind::TimedOut
+            ) => {}
+        Err(e) => {
+            // e.g. ICMP port-unreachable echoes on some platforms: keep listening.
+            tracing::debug!("VMC receive error: {e}");
+            std::thread::sleep(POLL_INTERVAL);
+        }
     }
+    ControlFlow::Continue(())
 }

@@ -41,7 +41,7 @@ impl GpuMaterial {
         let uniforms = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
             label: Some(label),
             contents: bytemuck::bytes_of(&params.uniforms()),
-            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+            usage: crate::pipeline::BRANCH_PARAMS_USAGE,
         });
         let uniform_bind_group = layouts.uniform_bind_group(device, label, &uniforms);
         let texture_bind_group = layouts.texture_bind_group(device, label, textures, sampler);

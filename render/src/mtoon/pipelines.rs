@@ -2,6 +2,7 @@
 
 use crate::mesh::vertex_buffer_layout;
 use crate::mtoon::{AlphaClass, MaterialTextures};
+use crate::pipeline::{branch_params_entry, sampler_entry, texture_entry, uniform_entry};
 use crate::shader::ShaderKind;
 
 /// The scene target's colour format: linear, premultiplied, with headroom for bright rims.
@@ -20,19 +21,6 @@ pub(crate) struct MtoonLayouts {
     pub(crate) pipeline_layout: wgpu::PipelineLayout,
 }
 
-fn uniform_entry(binding: u32, visibility: wgpu::ShaderStages) -> wgpu::BindGroupLayoutEntry {
-    wgpu::BindGroupLayoutEntry {
-        binding,
-        visibility,
-        ty: wgpu::BindingType::Buffer {
-            ty: wgpu::BufferBindingType::Uniform,
-            has_dynamic_offset: false,
-            min_binding_size: None,
-        },
-        count: None,
-    }
-}
-
 impl MtoonLayouts {
     pub(crate) fn new(device: &wgpu::Device) -> Self {
         let both = wgpu::ShaderStages::VERTEX_FRAGMENT;
@@ -43,26 +31,12 @@ impl MtoonLayouts {
         let skinning = crate::skinning::bind_group_layout(device);
         let material = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("material layout"),
-            entries: &[uniform_entry(0, both)],
+            entries: &[branch_params_entry(0, both)],
         });
         let mut entries: Vec<wgpu::BindGroupLayoutEntry> = (0..9)
-            .map(|binding| wgpu::BindGroupLayoutEntry {
-                binding,
-                visibility: both,
-                ty: wgpu::BindingType::Texture {
-                    sample_type: wgpu::TextureSampleType::Float { filterable: true },
-                    view_dimension: wgpu::TextureViewDimension::D2,
-                    multisampled: false,
-                },
-                count: None,
-            })
+            .map(|binding| texture_entry(binding, both, true))
             .collect();
-        entries.push(wgpu::BindGroupLayoutEntry {
-            binding: 9,
-            visibility: both,
-            ty: wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Filtering),
-            count: None,
-        });
+        entries.push(sampler_entry(9, both));
         let textures = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("material textures layout"),
             entries: &entries,

@@ -28,6 +28,18 @@ fn moving_targets(model: &BodyModel) -> DriveTargets {
     DriveTargets::from_pose(model, &pose, &velocity)
 }
 
+/// The model, the moving start state, and the rest pose standing still as the goal.
+fn moving_start_and_rest_goal() -> (BodyModel, DriveTargets, DriveTargets) {
+    let model = model();
+    let start = moving_targets(&model);
+    let goal = DriveTargets::from_pose(
+        &model,
+        &mannequin::skeleton().rest_pose(),
+        &PoseVelocity::default(),
+    );
+    (model, start, goal)
+}
+
 fn linear_momentum(body: &ArticulatedBody) -> DVec3 {
     body.scratch
         .iter()
@@ -87,13 +99,7 @@ fn a_free_tree_keeps_its_linear_momentum_to_first_order() {
 /// Largest rotation difference between our solver and rapier's converged impulse-joint
 /// world over 0.2 s of the same driven motion at `rate` steps per second.
 fn difference_from_rapier(rate: usize) -> f32 {
-    let model = model();
-    let start = moving_targets(&model);
-    let goal = DriveTargets::from_pose(
-        &model,
-        &mannequin::skeleton().rest_pose(),
-        &PoseVelocity::default(),
-    );
+    let (model, start, goal) = moving_start_and_rest_goal();
     let gains = gains_for(
         &model,
         GainRule {
@@ -155,13 +161,7 @@ fn the_solver_moves_like_a_converged_rapier_world() {
 /// velocity: `τ = P(e + hω_g) + Dω_g − (hP + D)ω⁺`, checked on one joint.
 #[test]
 fn the_read_back_torque_is_the_pd_law_at_the_new_velocity() {
-    let model = model();
-    let start = moving_targets(&model);
-    let goal = DriveTargets::from_pose(
-        &model,
-        &mannequin::skeleton().rest_pose(),
-        &PoseVelocity::default(),
-    );
+    let (model, start, goal) = moving_start_and_rest_goal();
     let gains = gains_for(
         &model,
         GainRule {

@@ -1,9 +1,10 @@
 //! Input panel, per performer: the source (scripted motion, VMC port with status and
 //! packets/s, BVH or recording with play/pause/scrub/loop), calibration, recording; and the
-//! HID devices the machine has, with a live trigger bar for the one opened.
+//! HID devices the machine has: each decodable one can drive a performer (the runtime opens
+//! it) or be previewed here with a live trigger bar.
 
 use pliant_ik::motions::Motion;
-use pliant_input::hid::{HidDeviceInfo, HidSource, list_devices};
+use pliant_input::hid::{HidDeviceInfo, HidSource, HidStatus, list_devices};
 use pliant_input::{Liveness, SourceClock};
 
 use super::{PanelCx, slot_title};
@@ -33,7 +34,16 @@ impl InputPanel {
             ui.push_id(slot, |ui| self.slot_ui(ui, cx, slot));
             ui.separator();
         }
-        self.hid_ui(ui);
+        self.hid_ui(ui, cx);
+    }
+
+    /// The source setting a slot was last given.
+    fn source_of<'s>(&self, cx: &'s PanelCx<'_>, slot: usize) -> Option<&'s SourceSetting> {
+        if slot == 0 {
+            Some(&cx.settings.avatar.source)
+        } else {
+            cx.settings.second_avatar.as_ref().map(|s| &s.source)
+        }
     }
 
     fn slot_ui(&mut self, ui: &mut egui::Ui, cx: &mut PanelCx<'_>, slot: usize) {
@@ -49,7 +59,12 @@ impl InputPanel {
             };
             ui.label(format!("Source: {} — {status}", view.source.description));
             if view.source.packets_per_s > 0.0 {
-                ui.label(format!("{:.0} packets/s", view.source.packets_per_s));
+                let unit = if matches!(self.source_of(cx, slot), Some(SourceSetting::Hid { .. })) {
+                    "reports/s"
+                } else {
+                    "packets/s"
+                };
+                ui.label(format!("{:.0} {unit}", view.source.packets_per_s));
             }
             if let Some(trigger) = view.trigger {
                 ui.add(egui::ProgressBar::new(trigger).text(format!("trigger {trigger:.2}")));
@@ -137,11 +152,13 @@ impl InputPanel {
         cx.send(UiCommand::SaveSettings);
     }
 
-    fn hid_ui(&mut self, ui: &mut egui::Ui) {
+    fn hid_ui(&mut self, ui: &mut egui::Ui, cx: &mut PanelCx<'_>) {
         ui.heading("HID devices");
         if ui.button("Scan HID devices").clicked() {
             self.hid_devices = Some(list_devices().map_err(|e| e.to_string()));
         }
+        let mut preview = None;
+        let mut drive = None;
         match &self.hid_devices {
             None => {}
             Some(Err(e)) => {
@@ -151,41 +168,63 @@ impl InputPanel {
                 ui.label("No HID devices visible (check udev permissions).");
             }
             Some(Ok(devices)) => {
-                let mut open = None;
                 for device in devices {
                     ui.horizontal(|ui| {
-                        let name = device.product.clone().unwrap_or_else(|| {
-                            format!("{:04x}:{:04x}", device.vendor_id, device.product_id)
-                        });
-                        match device.model {
-                            Some(model) => {
-                                ui.label(format!("{name} ({model:?})"));
-                                if ui.button("Open").clicked() {
-                                    open = Some(device.clone());
-                                }
+                        let name = device.display_name();
+                        let Some(model) = device.model else {
+                            ui.label(format!("{name} (no decoder)"));
+                            return;
+                        };
+                        let role = if model.is_headset() {
+                            "turns the head"
+                        } else {
+                            "turns the hands, triggers set k_stiff"
+                        };
+                        ui.label(format!("{name} ({model:?})"))
+                            .on_hover_text(format!("Orientation only: {role}"));
+                        for slot in 0..cx.slots() {
+                            let label = format!("Drive {}", slot_title(slot).to_lowercase());
+                            if ui.button(label).clicked() {
+                                drive = Some((slot, device.clone()));
                             }
-                            None => {
-                                ui.label(format!("{name} (no decoder)"));
-                            }
+                        }
+                        if ui.button("Preview").clicked() {
+                            preview = Some(device.clone());
                         }
                     });
                 }
-                if let Some(device) = open {
-                    self.hid_open = None;
-                    match HidSource::open(&device, SourceClock::start()) {
-                        Ok(source) => {
-                            self.hid_open = Some(source);
-                            self.hid_error = None;
-                        }
-                        Err(e) => self.hid_error = Some(e.to_string()),
-                    }
+            }
+        }
+        if let Some((slot, device)) = drive {
+            // The runtime opens its own reader; a preview of the same device is not needed.
+            self.hid_open = None;
+            let setting = SourceSetting::Hid {
+                path: device.path,
+                vendor_id: device.vendor_id,
+                product_id: device.product_id,
+            };
+            self.set_source(cx, slot, setting);
+        }
+        if let Some(device) = preview {
+            self.hid_open = None;
+            match HidSource::open(&device, SourceClock::start()) {
+                Ok(source) => {
+                    self.hid_open = Some(source);
+                    self.hid_error = None;
                 }
+                Err(e) => self.hid_error = Some(e.to_string()),
             }
         }
         if let Some(e) = &self.hid_error {
             ui.colored_label(egui::Color32::from_rgb(230, 80, 80), e);
         }
         if let Some(source) = &self.hid_open {
+            if let HidStatus::Disconnected { reason } = source.status() {
+                ui.colored_label(
+                    egui::Color32::from_rgb(230, 80, 80),
+                    format!("{}: lost ({reason})", source.name()),
+                );
+            }
             let frame = source.frame().unwrap_or_default();
             for (hand, analog) in [("left", frame.left), ("right", frame.right)] {
                 let value = analog.trigger.unwrap_or(0.0);

@@ -6,6 +6,7 @@ mod gifts;
 mod input;
 mod output;
 mod physics;
+mod scenes;
 mod stats;
 
 pub use avatar::AvatarPanel;
@@ -13,6 +14,7 @@ pub use gifts::GiftsPanel;
 pub use input::InputPanel;
 pub use output::OutputPanel;
 pub use physics::{PhysicsPanel, controller_selector};
+pub use scenes::{ScenesPanel, preset_label};
 pub use stats::StatsPanel;
 
 use crate::api::ApiServer;
