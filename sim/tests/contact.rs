@@ -3,7 +3,7 @@
 
 mod common;
 
-use common::world_with;
+use common::{bone_pose, two_avatars, world_with};
 use glam::{Quat, Vec3};
 use pliant_avatar::{HumanoidBone, PoseVelocity, mannequin};
 use pliant_sim::{AvatarConfig, Controller, GiftSpec, World, WorldConfig};
@@ -38,13 +38,7 @@ fn head_hit(controller: Controller, mass: f32, k_stiff: f32) -> Hit {
     for _ in 0..steps {
         world.set_target(id, world.time(), &rest, &still);
         world.step();
-        let head = world
-            .body_poses(id)
-            .expect("avatar")
-            .into_iter()
-            .find(|(b, _)| *b == HumanoidBone::Head)
-            .expect("head body")
-            .1;
+        let head = bone_pose(&world, id, HumanoidBone::Head);
         track.push((head.transform_point(head_centre) - input_head).length());
         if let Some(g) = world.gifts().into_iter().find(|g| g.id == gift) {
             cube_vz_min = cube_vz_min.min(g.linear_velocity.z);
@@ -118,23 +112,12 @@ fn the_head_recovers_within_2_cm_after_the_heavy_hit() {
 
 #[test]
 fn two_avatars_pushing_hands_together_do_not_interpenetrate() {
-    let skeleton = mannequin::skeleton();
-    let mut world = World::new(WorldConfig::default());
-    let hips = skeleton.rest_position(HumanoidBone::Hips).expect("hips");
+    let hips = mannequin::skeleton()
+        .rest_position(HumanoidBone::Hips)
+        .expect("hips");
     let distance = 1.0;
-    let a = world
-        .add_avatar(&skeleton, None, AvatarConfig::default())
-        .expect("a");
-    let b = world
-        .add_avatar(
-            &skeleton,
-            None,
-            AvatarConfig {
-                start_hips_position: Some(hips + Vec3::Z * distance),
-                ..AvatarConfig::default()
-            },
-        )
-        .expect("b");
+    let (mut world, a, b, skeleton) =
+        two_avatars(WorldConfig::default(), hips + Vec3::Z * distance);
     let still = PoseVelocity::default();
     let half_turn = Quat::from_rotation_y(std::f32::consts::PI);
     let mut deepest = 0.0_f32;
@@ -159,19 +142,12 @@ fn two_avatars_pushing_hands_together_do_not_interpenetrate() {
         deepest = deepest.max(world.max_penetration_between(a, b));
     }
     let hand = |id| {
-        world
-            .body_poses(id)
-            .expect("avatar")
-            .into_iter()
-            .find(|(bone, _)| {
-                *bone
-                    == if id == a {
-                        HumanoidBone::RightHand
-                    } else {
-                        HumanoidBone::LeftHand
-                    }
-            })
-            .map(|(_, t)| t.translation)
+        let bone = if id == a {
+            HumanoidBone::RightHand
+        } else {
+            HumanoidBone::LeftHand
+        };
+        bone_pose(&world, id, bone).translation
     };
     eprintln!(
         "deepest interpenetration {deepest:.4} m, hands {:?} {:?}",
@@ -207,14 +183,7 @@ fn foot_pinning_keeps_the_feet_planted_under_a_head_hit() {
         for _ in 0..(1.5 / world.dt()) as usize {
             world.set_target(id, world.time(), &rest, &PoseVelocity::default());
             world.step();
-            let foot = world
-                .body_poses(id)
-                .expect("avatar")
-                .into_iter()
-                .find(|(b, _)| *b == HumanoidBone::LeftFoot)
-                .expect("foot")
-                .1
-                .translation;
+            let foot = bone_pose(&world, id, HumanoidBone::LeftFoot).translation;
             worst = worst.max((foot - foot_rest).length());
         }
         worst

@@ -3,22 +3,13 @@
 
 mod common;
 
-use common::{fast_arm, world_with};
+use common::{bone_pose, fast_arm, two_avatars, world_with};
 use glam::{Quat, Vec3};
-use pliant_avatar::{HumanoidBone, PoseVelocity, mannequin};
-use pliant_sim::{
-    AvatarConfig, Controller, GiftShape, GiftSpec, SpringSpec, TargetOutcome, World, WorldConfig,
-};
+use pliant_avatar::{HumanoidBone, PoseVelocity};
+use pliant_sim::{Controller, GiftShape, GiftSpec, SpringSpec, TargetOutcome, World, WorldConfig};
 
 fn hand(world: &World, id: pliant_sim::AvatarId) -> Vec3 {
-    world
-        .body_poses(id)
-        .expect("avatar")
-        .into_iter()
-        .find(|(b, _)| *b == HumanoidBone::RightHand)
-        .expect("hand")
-        .1
-        .translation
+    bone_pose(world, id, HumanoidBone::RightHand).translation
 }
 
 /// Largest per-step hand movement over 3 s of the fast arm motion, switching controllers
@@ -125,21 +116,7 @@ fn a_blown_up_avatar_is_reset_to_the_input_pose() {
 
 /// Runs a scene with an avatar, gifts and a spring; returns every pose's bits.
 fn scene_bits() -> Vec<u32> {
-    let skeleton = mannequin::skeleton();
-    let mut world = World::new(WorldConfig::default());
-    let a = world
-        .add_avatar(&skeleton, None, AvatarConfig::default())
-        .expect("a");
-    let b = world
-        .add_avatar(
-            &skeleton,
-            None,
-            AvatarConfig {
-                start_hips_position: Some(Vec3::new(1.4, 0.9, 0.0)),
-                ..AvatarConfig::default()
-            },
-        )
-        .expect("b");
+    let (mut world, a, b, skeleton) = two_avatars(WorldConfig::default(), Vec3::new(1.4, 0.9, 0.0));
     world
         .attach_spring(SpringSpec::hand_to_hand(
             a,
@@ -268,38 +245,17 @@ fn a_cube_dropped_on_the_head_reports_one_hit_on_the_head() {
 
 #[test]
 fn a_hand_to_hand_spring_pulls_the_hands_together_and_detaches() {
-    let skeleton = mannequin::skeleton();
-    let mut world = World::new(WorldConfig::default());
     let at = Vec3::new(1.6, 0.9, 0.0);
-    let a = world
-        .add_avatar(&skeleton, None, AvatarConfig::default())
-        .expect("a");
-    let b = world
-        .add_avatar(
-            &skeleton,
-            None,
-            AvatarConfig {
-                start_hips_position: Some(at),
-                ..AvatarConfig::default()
-            },
-        )
-        .expect("b");
+    let (mut world, a, b, skeleton) = two_avatars(WorldConfig::default(), at);
     let palm = |world: &World, id, bone| {
-        world
-            .body_poses(id)
-            .expect("avatar")
-            .into_iter()
-            .find(|(b, _)| *b == bone)
-            .expect("hand")
-            .1
-            .transform_point(
-                Vec3::X
-                    * if bone == HumanoidBone::LeftHand {
-                        0.05
-                    } else {
-                        -0.05
-                    },
-            )
+        bone_pose(world, id, bone).transform_point(
+            Vec3::X
+                * if bone == HumanoidBone::LeftHand {
+                    0.05
+                } else {
+                    -0.05
+                },
+        )
     };
     let gap = |world: &World| {
         (palm(world, a, HumanoidBone::LeftHand) - palm(world, b, HumanoidBone::RightHand)).length()

@@ -66,6 +66,10 @@ struct PartScratch {
     acceleration: Motion,
     /// Joint acceleration `q̈` (relative angular acceleration, world axes).
     joint_acceleration: DVec3,
+    /// End-of-step angular velocity and joint-point velocity (the tree's velocity field at
+    /// the present configuration), filled by [`ArticulatedBody::drive_velocities`].
+    end_angular: DVec3,
+    end_joint_velocity: DVec3,
 }
 
 impl Default for PartScratch {
@@ -85,6 +89,8 @@ impl Default for PartScratch {
             armature: 0.0,
             acceleration: Motion::default(),
             joint_acceleration: DVec3::ZERO,
+            end_angular: DVec3::ZERO,
+            end_joint_velocity: DVec3::ZERO,
         }
     }
 }
@@ -249,18 +255,20 @@ impl ArticulatedBody {
         let h = f64::from(dt);
         let root_acceleration = self.solve(targets, gains, root, extra, h);
         out.clear();
-        let mut joint_velocity: Vec<DVec3> = Vec::with_capacity(self.parts.len());
         for (k, part) in self.parts.iter().enumerate() {
             let angular = self.angular[k] + h * self.scratch[k].acceleration.angular;
             let v_joint = match part.parent {
                 None => self.hips_velocity + h * root_acceleration.1,
                 Some(p) => {
-                    let parent_angular = self.angular[p] + h * self.scratch[p].acceleration.angular;
-                    joint_velocity[p]
-                        + parent_angular.cross(self.scratch[k].joint - self.scratch[p].joint)
+                    let parent = self.scratch[p];
+                    parent.end_joint_velocity
+                        + parent
+                            .end_angular
+                            .cross(self.scratch[k].joint - parent.joint)
                 }
             };
-            joint_velocity.push(v_joint);
+            self.scratch[k].end_angular = angular;
+            self.scratch[k].end_joint_velocity = v_joint;
             let com_offset = self.rotation[k] * part.com_local;
             out.push((
                 (v_joint + angular.cross(com_offset)).as_vec3(),
