@@ -3,13 +3,8 @@
 
 use glam::{Vec2, Vec3, Vec4};
 use gltf::json::{self, validation::Checked};
-use rayon::prelude::*;
 
-use crate::load::{
-    LoadError,
-    buffers::{Base, read_uri},
-    check_index,
-};
+use crate::load::{LoadError, check_index};
 use crate::mtoon::Mtoon;
 
 /// How a material's alpha is used.
@@ -340,81 +335,6 @@ pub(crate) fn read_textures(root: &json::Root) -> Result<Vec<Texture>, LoadError
             Ok(Texture {
                 image,
                 sampler: sampler_of(sampler),
-            })
-        })
-        .collect()
-}
-
-/// The bytes of one encoded image, from a buffer view or a URI.
-fn image_bytes<'a>(
-    root: &json::Root,
-    buffers: &'a crate::load::accessor::BufferData,
-    index: usize,
-    base: Base<'_>,
-) -> Result<std::borrow::Cow<'a, [u8]>, String> {
-    let image = &root.images[index];
-    if let Some(view) = image.buffer_view {
-        let view = root
-            .buffer_views
-            .get(view.value())
-            .ok_or_else(|| format!("buffer view {} does not exist", view.value()))?;
-        let buffer = buffers
-            .0
-            .get(view.buffer.value())
-            .ok_or_else(|| format!("buffer {} does not exist", view.buffer.value()))?;
-        let start = view.byte_offset.map_or(0, |o| o.0) as usize;
-        let end = start.saturating_add(view.byte_length.0 as usize);
-        return buffer
-            .get(start..end)
-            .map(std::borrow::Cow::Borrowed)
-            .ok_or_else(|| format!("bytes {start}..{end} lie outside its buffer"));
-    }
-    match &image.uri {
-        Some(uri) => read_uri(uri, base).map(std::borrow::Cow::Owned),
-        None => Err("has neither a buffer view nor a URI".into()),
-    }
-}
-
-/// Decodes every image to RGBA8, in parallel. An image that cannot be decoded becomes a
-/// 1×1 white texel and a warning, so one broken texture does not reject the avatar.
-pub(crate) fn decode_images(
-    root: &json::Root,
-    buffers: &crate::load::accessor::BufferData,
-    base: Base<'_>,
-    warnings: &mut Vec<String>,
-) -> Vec<Image> {
-    let decoded: Vec<Result<Image, String>> = (0..root.images.len())
-        .into_par_iter()
-        .map(|i| {
-            let bytes = image_bytes(root, buffers, i, base)?;
-            let format = image::guess_format(&bytes).map_err(|e| e.to_string())?;
-            let rgba = image::load_from_memory_with_format(&bytes, format)
-                .map_err(|e| e.to_string())?
-                .into_rgba8();
-            Ok(Image {
-                name: root.images[i].name.clone().unwrap_or_default(),
-                width: rgba.width(),
-                height: rgba.height(),
-                rgba8: rgba.into_raw(),
-                color_space: ColorSpace::Srgb,
-            })
-        })
-        .collect();
-    decoded
-        .into_iter()
-        .enumerate()
-        .map(|(i, r)| {
-            r.unwrap_or_else(|reason| {
-                warnings.push(format!(
-                    "image {i} cannot be decoded ({reason}); using white"
-                ));
-                Image {
-                    name: root.images[i].name.clone().unwrap_or_default(),
-                    width: 1,
-                    height: 1,
-                    rgba8: vec![255; 4],
-                    color_space: ColorSpace::Srgb,
-                }
             })
         })
         .collect()

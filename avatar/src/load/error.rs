@@ -18,6 +18,15 @@ pub enum LoadError {
         /// The operating-system error.
         source: std::io::Error,
     },
+    /// The file is not one pliant may open as an avatar (a device, FIFO or folder, or too
+    /// large).
+    #[error("cannot use {} as an avatar: it {reason}", path.display())]
+    File {
+        /// The file.
+        path: PathBuf,
+        /// What is wrong.
+        reason: String,
+    },
     /// The bytes are not glTF at all (neither a GLB container nor glTF JSON).
     #[error("not a glTF/VRM file ({0})")]
     NotGltf(String),
@@ -31,6 +40,14 @@ pub enum LoadError {
     #[error("buffer {index}: {reason}")]
     Buffer {
         /// Index in `buffers`.
+        index: usize,
+        /// What is wrong.
+        reason: String,
+    },
+    /// An image refers to a file it may not read, or is too large to decode.
+    #[error("image {index}: {reason}")]
+    Image {
+        /// Index in `images`.
         index: usize,
         /// What is wrong.
         reason: String,
@@ -100,6 +117,10 @@ pub enum LoadError {
     /// The humanoid lacks bones that pliant needs (VRM 1.0's required set).
     #[error("the humanoid lacks required bones: {}", bone_names(.0))]
     MissingRequiredBones(Vec<HumanoidBone>),
+    /// The file parses but is not a plausible body (absurd height, bone length, vertex
+    /// position or inverse bind matrix), which IK and physics cannot work with.
+    #[error("not a plausible avatar: {0}")]
+    Implausible(String),
     /// A VRM extension (`VRM`, `VRMC_vrm`, `VRMC_springBone`, ...) is malformed.
     #[error("{extension} extension: {reason}")]
     Extension {

@@ -2,14 +2,17 @@
 //!
 //! The steps: split the container ([`glb`]), parse the JSON with the `gltf` crate *without*
 //! validation (a VRM's `extensionsRequired: ["VRMC_vrm"]` fails the validating parse), import
-//! buffers, read every accessor with checked bounds ([`accessor`]), decode images in
-//! parallel, then read the VRM extensions of the file's version into the version-neutral
-//! model.
+//! buffers (only the file's own bytes for `.vrm`/`.glb`, see [`buffers`]), read every
+//! accessor with checked bounds ([`accessor`]), decode images in parallel under a memory
+//! budget ([`images`]), read the VRM extensions of the file's version into the
+//! version-neutral model, and finally refuse a body no solver can work with ([`plausible`]).
 
 pub(crate) mod accessor;
 pub(crate) mod buffers;
 mod error;
 mod glb;
+mod images;
+mod plausible;
 
 use std::path::Path;
 
@@ -50,17 +53,38 @@ impl Avatar {
         Self::from_slice(crate::mannequin::DEFAULT_VRM)
     }
 
-    /// Loads an avatar from a file; a `.gltf` file's external buffers and images are looked
-    /// up relative to its folder.
+    /// Loads an avatar from a file. A `.vrm`/`.glb` reads only its own bytes (and `data:`
+    /// URIs); a `.gltf` file's external buffers and images are read from regular files in
+    /// or below its folder (see the `buffers` module). Devices, FIFOs and files over
+    /// 1 GiB are refused before reading.
     pub fn load(path: &Path) -> Result<Avatar, LoadError> {
-        let bytes = std::fs::read(path).map_err(|source| LoadError::Io {
-            path: path.to_path_buf(),
-            source,
+        buffers::check_avatar_file(path, MAX_AVATAR_BYTES)?;
+        let bytes = buffers::read_capped(path, MAX_AVATAR_BYTES).map_err(|e| match e {
+            buffers::CappedReadError::Io(source) => LoadError::Io {
+                path: path.to_path_buf(),
+                source,
+            },
+            buffers::CappedReadError::TooLarge => LoadError::File {
+                path: path.to_path_buf(),
+                reason: format!("grew past {} MiB while being read", MAX_AVATAR_BYTES >> 20),
+            },
         })?;
+        let is_gltf_json = path
+            .extension()
+            .is_some_and(|e| e.eq_ignore_ascii_case("gltf"))
+            && !bytes.starts_with(b"glTF");
         let folder = path.parent().unwrap_or(Path::new("."));
-        load_bytes(&bytes, Base::Folder(folder))
+        let base = if is_gltf_json {
+            Base::Folder(folder)
+        } else {
+            Base::None
+        };
+        load_bytes(&bytes, base)
     }
 }
+
+/// Largest avatar file [`Avatar::load`] reads.
+const MAX_AVATAR_BYTES: u64 = 1 << 30;
 
 fn load_bytes(bytes: &[u8], base: Base<'_>) -> Result<Avatar, LoadError> {
     let container = glb::split(bytes)?;
@@ -128,7 +152,7 @@ fn load_bytes(bytes: &[u8], base: Base<'_>) -> Result<Avatar, LoadError> {
     let (images, geometry) = rayon::join(
         || {
             let mut w = Vec::new();
-            (material::decode_images(root, &buffers, base, &mut w), w)
+            (images::decode_images(root, &buffers, base, &mut w), w)
         },
         || -> Result<_, LoadError> {
             let mut w = Vec::new();
@@ -137,7 +161,8 @@ fn load_bytes(bytes: &[u8], base: Base<'_>) -> Result<Avatar, LoadError> {
             Ok((meshes, skins, w))
         },
     );
-    let (mut images, image_warnings) = images;
+    let (images, image_warnings) = images;
+    let mut images = images?;
     let (meshes, skins, mesh_warnings) = geometry?;
     warnings.extend(mesh_warnings);
     warnings.extend(image_warnings);
@@ -186,7 +211,7 @@ fn load_bytes(bytes: &[u8], base: Base<'_>) -> Result<Avatar, LoadError> {
     };
     material::assign_color_spaces(&materials, &textures, &mut images, &mut warnings);
 
-    Ok(Avatar {
+    let avatar = Avatar {
         format,
         nodes,
         humanoid,
@@ -206,7 +231,9 @@ fn load_bytes(bytes: &[u8], base: Base<'_>) -> Result<Avatar, LoadError> {
         parents_first: hierarchy.parents_first,
         rest_world_rotation,
         bone_of_node,
-    })
+    };
+    plausible::check(&avatar)?;
+    Ok(avatar)
 }
 
 /// VRM 0.x `materialProperties[i]` belongs to `materials[i]`.
