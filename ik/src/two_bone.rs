@@ -193,8 +193,10 @@ pub fn solve(chain: &TwoBoneChain, goal: &TwoBoneGoal) -> TwoBoneSolution {
         ),
     );
 
+    // Not `f32::clamp`: it panics on NaN bounds, which absurd (infinite) bone lengths give.
     let spanned = soft_distance(distance, length, goal.softness)
-        .clamp((upper_length - lower_length).abs(), length);
+        .max((upper_length - lower_length).abs())
+        .min(length);
     let (cos_root, sin_root) = root_angle(upper_length, lower_length, spanned, length);
     let upper_dir = axis * cos_root + bend * sin_root;
     let mid = root + upper_dir * upper_length;
@@ -366,6 +368,25 @@ mod tests {
                 prop_assert!(q.is_finite() && (q.length() - 1.0).abs() < 1e-4);
             }
             prop_assert!(s.mid_in_world.is_finite() && s.end_in_world.is_finite());
+        }
+    }
+
+    #[test]
+    fn absurd_bone_lengths_and_targets_do_not_panic() {
+        // Lengths whose squares overflow f32 used to reach `f32::clamp` with NaN bounds.
+        for (size, target) in [(1.0e20, 1.0e30), (1.0e30, 1.0), (3.0e38, f32::MAX)] {
+            let chain = TwoBoneChain {
+                root_in_world: Vec3::ZERO,
+                parent_rotation: Quat::IDENTITY,
+                upper_offset: Vec3::splat(-size),
+                lower_offset: Vec3::new(0.0, -size, size),
+                rest_bend: Vec3::Z,
+            };
+            let goal = TwoBoneGoal::new(Vec3::splat(target), Vec3::Z);
+            let s = solve(&chain, &goal);
+            for q in [s.upper_local, s.lower_local, s.end_local] {
+                assert!(q.is_finite() && (q.length() - 1.0).abs() < 1e-4, "{q}");
+            }
         }
     }
 
