@@ -1,17 +1,19 @@
 //! Assembles the glTF document of the mannequin: nodes, skin, meshes, materials, accessors
 //! over one binary buffer, and the VRM extensions.
 
-use glam::{DVec3, Mat4};
+use glam::{DVec3, Mat4, Quat, Vec3};
 use gltf_json as json;
 use json::validation::{Checked, USize64};
 use json::{Index, accessor, buffer, mesh};
 use serde_json::{Map, Value};
 
+use super::bind_pose::BindPose;
 use super::body::{self, Part};
 use super::face::{self, FacePart, TARGET_NAMES};
 use super::materials::{Paint, material};
-use super::rig::{self, JOINT_COUNT, Joint};
+use super::rig::{self, Joint};
 use super::skin_weights::pack;
+use super::variant::Variant;
 use super::vrm_extensions::{EXTENSIONS_USED, NodeRefs, vrmc_spring_bone, vrmc_vrm};
 use crate::HumanoidBone;
 
@@ -232,18 +234,19 @@ fn node(name: &str) -> json::Node {
     }
 }
 
-/// Node indices: 0 the scene root, 1..=JOINT_COUNT the joints, then the two mesh nodes.
-const BODY_NODE: u32 = JOINT_COUNT as u32 + 1;
-const FACE_NODE: u32 = JOINT_COUNT as u32 + 2;
+/// A local rotation this close to the identity is written as none (a child that keeps its
+/// parent's turned frame would otherwise carry rounding noise).
+const IDENTITY_TOLERANCE: f32 = 1e-7;
 
 fn joint_nodes(joints: &[Joint]) -> Vec<json::Node> {
     joints
         .iter()
         .enumerate()
         .map(|(i, j)| {
-            let parent_rest = j
-                .parent
-                .map_or(glam::Vec3::ZERO, |p| joints[p].rest_in_world);
+            let (parent_rest, parent_rotation) =
+                j.parent.map_or((Vec3::ZERO, Quat::IDENTITY), |p| {
+                    (joints[p].rest_in_world, joints[p].rest_rotation)
+                });
             let children: Vec<Index<json::Node>> = joints
                 .iter()
                 .enumerate()
@@ -251,8 +254,22 @@ fn joint_nodes(joints: &[Joint]) -> Vec<json::Node> {
                 .map(|(c, _)| Index::new(c as u32 + 1))
                 .collect();
             let offset = j.rest_in_world - parent_rest;
+            // The default's frames are all the identity; skip the rotation so its floats
+            // stay bit-exact.
+            let (translation, local_rotation) = if parent_rotation == Quat::IDENTITY {
+                (offset, j.rest_rotation)
+            } else {
+                let parent_from_world = parent_rotation.inverse();
+                (
+                    parent_from_world * offset,
+                    (parent_from_world * j.rest_rotation).normalize(),
+                )
+            };
+            let rotation = (local_rotation.w.abs() < 1.0 - IDENTITY_TOLERANCE)
+                .then(|| json::scene::UnitQuaternion(local_rotation.to_array()));
             json::Node {
-                translation: Some(offset.to_array()),
+                translation: Some(translation.to_array()),
+                rotation,
                 children: (!children.is_empty()).then_some(children),
                 ..node(&j.name)
             }
@@ -260,10 +277,22 @@ fn joint_nodes(joints: &[Joint]) -> Vec<json::Node> {
         .collect()
 }
 
-/// Builds the document and its binary buffer.
-pub(crate) fn build() -> (json::Root, Vec<u8>) {
-    let skeleton = super::skeleton();
-    let joints = rig::joints(&skeleton);
+/// Inverse of a joint's world bind transform.
+fn inverse_bind(joint: &Joint) -> Mat4 {
+    if joint.rest_rotation == Quat::IDENTITY {
+        return Mat4::from_translation(-joint.rest_in_world);
+    }
+    let joint_from_world = joint.rest_rotation.inverse();
+    Mat4::from_rotation_translation(joint_from_world, -(joint_from_world * joint.rest_in_world))
+}
+
+/// Builds the document and its binary buffer for a variant.
+pub(crate) fn build(variant: &Variant) -> (json::Root, Vec<u8>) {
+    let pose = BindPose::new(variant);
+    let joints = pose.joints();
+    // Node indices: 0 the scene root, then the joints, then the two mesh nodes.
+    let body_node = joints.len() as u32 + 1;
+    let face_node = joints.len() as u32 + 2;
     let mut root = json::Root {
         asset: json::Asset {
             version: "2.0".to_owned(),
@@ -281,8 +310,8 @@ pub(crate) fn build() -> (json::Root, Vec<u8>) {
     root.push(json::Node {
         children: Some(vec![
             Index::new(hips),
-            Index::new(BODY_NODE),
-            Index::new(FACE_NODE),
+            Index::new(body_node),
+            Index::new(face_node),
         ]),
         ..node("Root")
     });
@@ -291,8 +320,14 @@ pub(crate) fn build() -> (json::Root, Vec<u8>) {
     }
 
     // Geometry.
-    let body_parts = body::parts();
-    let face_parts = face::parts();
+    let mut body_parts = body::parts();
+    for part in &mut body_parts {
+        pose.reshape(part, &mut []);
+    }
+    let mut face_parts = face::parts();
+    for face in &mut face_parts {
+        pose.reshape(&mut face.part, &mut face.targets);
+    }
     let body_groups = by_paint(body_parts.iter().map(|p| (p, &[][..])));
     let face_groups = by_paint(
         face_parts
@@ -313,7 +348,7 @@ pub(crate) fn build() -> (json::Root, Vec<u8>) {
         .collect();
     let inverse_binds: Vec<u8> = joints
         .iter()
-        .flat_map(|j| Mat4::from_translation(-j.rest_in_world).to_cols_array())
+        .flat_map(|j| inverse_bind(j).to_cols_array())
         .flat_map(|v| v.to_le_bytes())
         .collect();
     let ibm = binary.accessor(
@@ -383,11 +418,18 @@ pub(crate) fn build() -> (json::Root, Vec<u8>) {
         .enumerate()
         .filter_map(|(i, j)| j.humanoid.map(|b| (b, i as u32 + 1)))
         .collect();
-    let ponytail = [0, 1, 2, 3].map(|i| rig::ponytail_joint(i) as u32 + 1);
+    let ponytail = [0, 1, 2, 3].map(|i| pose.joint_index(rig::ponytail_joint(i)) as u32 + 1);
+    let name = if pose.is_identity() {
+        "pliant mannequin".to_owned()
+    } else {
+        format!("pliant mannequin ({})", variant.name())
+    };
     let refs = NodeRefs {
         humanoid: &humanoid,
-        face: FACE_NODE,
+        face: face_node,
         ponytail,
+        pose: &pose,
+        name: &name,
     };
     let mut others = Map::new();
     others.insert("VRMC_vrm".to_owned(), vrmc_vrm(&refs));

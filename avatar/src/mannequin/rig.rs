@@ -3,7 +3,7 @@
 //!
 //! Joint `j` is `skins[0].joints[j]` and glTF node `j + 1` (node 0 is the scene root).
 
-use glam::{DVec3, Vec3};
+use glam::{DVec3, Quat, Vec3};
 
 use super::proportions::REST_POSITIONS;
 use crate::{HumanoidBone, Skeleton};
@@ -15,9 +15,6 @@ pub(crate) const PONYTAIL: [DVec3; 4] = [
     DVec3::new(0.0, 1.440, -0.180),
     DVec3::new(0.0, 1.350, -0.185),
 ];
-
-/// Number of skin joints (humanoid bones plus ponytail nodes).
-pub(crate) const JOINT_COUNT: usize = REST_POSITIONS.len() + PONYTAIL.len();
 
 /// Joint index of a humanoid bone of the mannequin.
 ///
@@ -43,12 +40,14 @@ pub(crate) fn rest(bone: HumanoidBone) -> DVec3 {
         .map_or(DVec3::ZERO, |&(_, p)| p.as_dvec3())
 }
 
-/// One skin joint: its node name, world rest position and parent joint.
+/// One skin joint: its node name, world rest (bind) position and rotation, and parent joint.
 #[derive(Clone, Debug)]
 pub(crate) struct Joint {
     pub name: String,
     pub humanoid: Option<HumanoidBone>,
     pub rest_in_world: Vec3,
+    /// Identity for the default avatar; a variant may turn its frames.
+    pub rest_rotation: Quat,
     pub parent: Option<usize>,
 }
 
@@ -60,6 +59,7 @@ pub(crate) fn joints(skeleton: &Skeleton) -> Vec<Joint> {
             name: bone.vrm1_name().to_owned(),
             humanoid: Some(bone),
             rest_in_world: p,
+            rest_rotation: Quat::IDENTITY,
             parent: skeleton.parent(bone).map(|parent| joint(parent) as usize),
         })
         .collect();
@@ -68,6 +68,7 @@ pub(crate) fn joints(skeleton: &Skeleton) -> Vec<Joint> {
             name: format!("ponytail_{i}"),
             humanoid: None,
             rest_in_world: p.as_vec3(),
+            rest_rotation: Quat::IDENTITY,
             parent: Some(if i == 0 {
                 joint(HumanoidBone::Head) as usize
             } else {
@@ -85,7 +86,7 @@ mod tests {
     #[test]
     fn parents_come_before_children() {
         let joints = joints(&super::super::skeleton());
-        assert_eq!(joints.len(), JOINT_COUNT);
+        assert_eq!(joints.len(), REST_POSITIONS.len() + PONYTAIL.len());
         for (i, j) in joints.iter().enumerate() {
             if let Some(p) = j.parent {
                 assert!(p < i, "{} before its parent", j.name);
