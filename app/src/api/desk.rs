@@ -317,6 +317,13 @@ impl Desk {
             .lock()
             .unwrap_or_else(PoisonError::into_inner);
         let (state, drained) = self.handles.read_published();
+        if state.sim != super::link::SimHealth::Running {
+            // Gifts queued now would land in a world that is about to be rebuilt.
+            return Err(RequestError::new(
+                StatusCode::SERVICE_UNAVAILABLE,
+                "the simulation is restarting after a crash; try again shortly",
+            ));
+        }
         let in_channel = gifts_sent.saturating_sub(drained);
         let used = u64::from(state.objects) + u64::from(state.queued) + in_channel;
         let room = u64::from(state.object_cap).saturating_sub(used);

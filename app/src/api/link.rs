@@ -33,6 +33,19 @@ pub struct AvatarStatus {
     pub k_stiff: f32,
 }
 
+/// Whether the simulation thread runs (`GET /api/state`'s `sim`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum SimHealth {
+    /// Stepping normally.
+    #[default]
+    Running,
+    /// It crashed and is being restarted; the rest of the state is from before the crash.
+    Restarting,
+    /// It crashed too often and was not restarted; the rest of the state is stale.
+    Failed,
+}
+
 /// What the runtime publishes for the API to read (`GET /api/state`).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct ApiState {
@@ -48,6 +61,15 @@ pub struct ApiState {
     pub avatars: Vec<AvatarStatus>,
     /// Fixed physics rate.
     pub sim_rate_hz: f32,
+    /// Whether the simulation runs.
+    #[serde(default)]
+    pub sim: SimHealth,
+    /// How often the simulation was restarted after a crash.
+    #[serde(default)]
+    pub sim_restarts: u32,
+    /// Why it last crashed (one line), if it ever did.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub sim_error: Option<String>,
 }
 
 impl Default for ApiState {
@@ -59,6 +81,9 @@ impl Default for ApiState {
             latency_ms: 0.0,
             avatars: Vec::new(),
             sim_rate_hz: 0.0,
+            sim: SimHealth::Running,
+            sim_restarts: 0,
+            sim_error: None,
         }
     }
 }
@@ -191,6 +216,15 @@ pub struct RuntimeEnd {
 }
 
 impl RuntimeEnd {
+    /// The state published last (the supervisor republishes it with a new health).
+    pub fn last_state(&self) -> Arc<ApiState> {
+        let published = self
+            .published
+            .read()
+            .unwrap_or_else(PoisonError::into_inner);
+        Arc::clone(&published.state)
+    }
+
     /// The next waiting command, without blocking; `None` when there is none.
     pub fn try_next_command(&mut self) -> Option<ApiCommand> {
         match self.commands.try_recv() {

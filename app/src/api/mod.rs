@@ -48,6 +48,6 @@ pub use error::{ApiError, RequestError};
 pub use icons::ICON_SIZE;
 pub use link::{
     ApiHandles, ApiState, AvatarStatus, DEFAULT_COMMAND_QUEUE, DEFAULT_OBJECT_CAP, HitEvent,
-    HitPublisher, RuntimeEnd,
+    HitPublisher, RuntimeEnd, SimHealth,
 };
 pub use server::ApiServer;

@@ -103,4 +103,8 @@ pub enum Command {
     ToggleExpression(Slot, String),
     /// Stops the sim thread.
     Shutdown,
+    /// Makes the sim thread panic, so tests can check that the supervisor restarts it.
+    /// Nothing in the app sends it.
+    #[doc(hidden)]
+    CrashForTest,
 }

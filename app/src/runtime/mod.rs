@@ -1,7 +1,8 @@
 //! The runtime that wires input → IK → sim → (render, API): the simulation runs on its own
-//! named thread at its fixed rate, live inputs on their own threads, the gift API on its own
-//! tokio runtime. The UI and the renderer read the newest [`Snapshot`] through a
-//! [`SnapshotCell`] and send [`Command`]s; nothing here ever waits on a frame.
+//! named thread at its fixed rate (restarted by a supervisor if it ever crashes), live
+//! inputs on their own threads, the gift API on its own tokio runtime. The UI and the
+//! renderer read the newest [`Snapshot`] through a [`SnapshotCell`] and send [`Command`]s;
+//! nothing here ever waits on a frame.
 //!
 //! # Quick start
 //! ```no_run
@@ -27,6 +28,7 @@ mod scene;
 mod sim_loop;
 mod snapshot;
 mod source;
+mod supervisor;
 
 pub use command::{Command, FallingObject, Playback, Slot};
 pub use headless::{AvatarChoice, HeadlessServer, ServeOptions, serve_headless};
@@ -133,6 +135,7 @@ pub struct Runtime {
     probe: Arc<LatencyProbe>,
     stop: Arc<AtomicBool>,
     thread: Option<JoinHandle<()>>,
+    health: supervisor::HealthCell,
 }
 
 impl std::fmt::Debug for Runtime {
@@ -207,11 +210,12 @@ impl Runtime {
             None => (None, None),
         };
 
-        let world = World::new(WorldConfig {
+        let world_config = WorldConfig {
             rate_hz: options.sim_rate_hz,
             max_gifts: (options.object_cap as usize).max(200),
             ..WorldConfig::default()
-        });
+        };
+        let world = World::new(world_config.clone());
         let now_s = clock.now();
         let mut performers = Vec::new();
         let mut errors = Vec::new();
@@ -257,6 +261,12 @@ impl Runtime {
             latency: latency::Smoothed::default(),
             rate_window: (Instant::now(), 0, 0.0),
             scene: None,
+            world_config,
+            previous_avatars: Vec::new(),
+            avatar_paths: std::iter::once(options.avatar_settings.path.clone())
+                .chain(options.second.iter().map(|(_, s)| s.path.clone()))
+                .collect(),
+            crashes: (0, None),
         };
         for e in errors {
             let _ = notices_tx.send(Notice::Error(e));
@@ -268,11 +278,13 @@ impl Runtime {
         // Publish once before the thread starts so readers never see "nothing yet".
         let _ = sim.step();
         let stop = Arc::new(AtomicBool::new(false));
+        let health = supervisor::HealthCell::default();
         let thread = std::thread::Builder::new()
             .name("pliant-sim".into())
             .spawn({
                 let stop = Arc::clone(&stop);
-                move || sim.run(&stop)
+                let health = health.clone();
+                move || supervisor::supervise(sim, &stop, &health)
             })
             .context("starting the sim thread")?;
         Ok(Runtime {
@@ -286,7 +298,20 @@ impl Runtime {
             probe,
             stop,
             thread: Some(thread),
+            health,
         })
+    }
+
+    /// Whether the simulation runs, is being restarted after a crash, or gave up.
+    pub fn sim_health(&self) -> crate::api::SimHealth {
+        self.health.get()
+    }
+
+    /// After the sim was restarted on other avatars than the ones that crashed: each
+    /// slot's avatar file now in use (`None` = built-in), once, so the app can stop
+    /// remembering the file that crashed.
+    pub fn take_restarted_avatars(&self) -> Option<Vec<Option<std::path::PathBuf>>> {
+        self.health.take_restarted_with()
     }
 
     /// Sends a command; it takes effect before the next step.

@@ -15,7 +15,7 @@ use glam::Vec3;
 use pliant_avatar::HumanoidBone;
 use pliant_input::SourceClock;
 use pliant_input::vmc::VmcSender;
-use pliant_sim::{Controller, GiftId, World};
+use pliant_sim::{Controller, GiftId, World, WorldConfig};
 
 use super::command::{Command, FallingObject};
 use super::gifts::GiftQueue;
@@ -61,11 +61,21 @@ pub(crate) struct SimLoop {
     pub(crate) rate_window: (Instant, u64, f32),
     /// The §4.2 scene preset being played (see `scene.rs`).
     pub(crate) scene: Option<super::scene::LiveScene>,
+    /// How the world was made, so the supervisor can make it again after a crash.
+    pub(crate) world_config: WorldConfig,
+    /// The avatars before the last avatar change: what a crash right after a change falls
+    /// back to.
+    pub(crate) previous_avatars: Vec<(Arc<pliant_avatar::Avatar>, Option<std::path::PathBuf>)>,
+    /// Where each slot's avatar came from (`None` = built-in).
+    pub(crate) avatar_paths: Vec<Option<std::path::PathBuf>>,
+    /// Crashes so far and the last one's reason, for `/api/state`.
+    pub(crate) crashes: (u32, Option<String>),
 }
 
 impl SimLoop {
-    /// Runs until `stop` is set or a [`Command::Shutdown`] arrives.
-    pub(crate) fn run(mut self, stop: &AtomicBool) {
+    /// Runs until `stop` is set or a [`Command::Shutdown`] arrives. A panic in a step
+    /// unwinds out of here to the supervisor (`supervisor.rs`), which rebuilds the world.
+    pub(crate) fn run(&mut self, stop: &AtomicBool) {
         let dt = Duration::from_secs_f32(self.world.dt());
         let mut next = Instant::now();
         while !stop.load(Ordering::Relaxed) {
@@ -191,6 +201,7 @@ impl SimLoop {
                 if self.performers.len() > 1 {
                     let mut gone = self.performers.remove(1);
                     gone.remove_bodies(&mut self.world);
+                    self.avatar_paths.truncate(1);
                     self.relayout();
                 }
             }
@@ -274,6 +285,7 @@ impl SimLoop {
                 }
             }
             Command::Shutdown => return ControlFlow::Break(()),
+            Command::CrashForTest => panic!("crash injected by Command::CrashForTest"),
         }
         ControlFlow::Continue(())
     }
@@ -298,6 +310,17 @@ impl SimLoop {
     ) {
         self.generation += 1;
         let now_s = self.clock.now();
+        self.avatar_paths.resize(self.performers.len(), None);
+        self.previous_avatars = self
+            .performers
+            .iter()
+            .zip(&self.avatar_paths)
+            .map(|(p, path)| (Arc::clone(&p.avatar), path.clone()))
+            .collect();
+        match self.avatar_paths.get_mut(slot) {
+            Some(slot_path) => *slot_path = path.clone(),
+            None => self.avatar_paths.push(path.clone()),
+        }
         if let Some(old) = self.performers.get_mut(slot) {
             old.remove_bodies(&mut self.world);
             let setting = old.source_setting.clone();
@@ -592,6 +615,9 @@ impl SimLoop {
             } else {
                 self.stats.target_rate_hz
             },
+            sim: crate::api::SimHealth::Running,
+            sim_restarts: self.crashes.0,
+            sim_error: self.crashes.1.clone(),
         });
         self.seq += 1;
         self.cell.publish(Snapshot {

@@ -66,6 +66,7 @@ impl FakeSim {
                 k_stiff: 0.6,
             }],
             sim_rate_hz: 1.0 / period.as_secs_f32(),
+            ..ApiState::default()
         };
         runtime.publish_state(state(0));
         let thread = {
