@@ -8,6 +8,7 @@ use std::sync::OnceLock;
 use glam::{Quat, Vec3};
 use pliant_avatar::mannequin::{self, DEFAULT_VRM, RestStyle, Variant};
 use pliant_avatar::spring_bone::ColliderShape;
+use pliant_avatar::spring_bone_sim::SpringBoneSim;
 use pliant_avatar::{Avatar, AvatarFormat, HumanoidBone as B, Pose, Skeleton};
 
 /// The family, generated and loaded once for all tests.
@@ -386,6 +387,51 @@ fn rotated_rest_matches_its_unrotated_twin_up_to_scale() {
         .map(|(a, b)| (*a - b).length())
         .fold(0.0f32, f32::max);
     assert!(worst < 2e-4, "{worst}");
+}
+
+#[test]
+fn rotated_rest_ponytail_swings_like_the_default() {
+    let tails = |avatar: &Avatar| -> Vec<Vec3> {
+        let mut sim = SpringBoneSim::new(avatar);
+        let mut pose = test_pose(member("default"));
+        let mut tails = Vec::new();
+        for frame in 0..90 {
+            let t = frame as f32 / 60.0;
+            pose.set_rotation(B::Head, Quat::from_rotation_y(0.8 * (4.0 * t).sin()));
+            let mut world = avatar.node_world_matrices(&pose);
+            sim.step(1.0 / 60.0, &mut world);
+            tails.extend(sim.tails_in_world());
+        }
+        tails
+    };
+    let want = tails(member("default"));
+    let got = tails(member("rotated"));
+    assert_eq!(want.len(), got.len());
+    let worst = want
+        .iter()
+        .zip(&got)
+        .map(|(a, b)| (*a - *b).length())
+        .fold(0.0f32, f32::max);
+    assert!(worst < 1e-3, "ponytail tails differ by {worst} m");
+}
+
+#[test]
+fn clamped_extremes_still_load() {
+    for (height, head) in [(0.01, 0.01), (100.0, 100.0), (f32::NAN, f32::INFINITY)] {
+        let variant = Variant::default_avatar()
+            .with_height(height)
+            .with_head_scale(head)
+            .with_rest(RestStyle::APose)
+            .with_rotated_rest(true);
+        let avatar = load(&variant);
+        assert!(
+            avatar.warnings.is_empty(),
+            "{}: {:?}",
+            variant.name(),
+            avatar.warnings
+        );
+        assert!(avatar.height().is_finite() && avatar.height() > 0.2);
+    }
 }
 
 #[test]

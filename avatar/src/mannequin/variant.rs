@@ -20,7 +20,8 @@ pub enum RestStyle {
 ///
 /// Options combine freely. Build one from [`Variant::default_avatar`] with the `with_*`
 /// methods; fields are public to read. Out-of-range numbers are clamped when the file is
-/// generated (height 0.1–10 m, head scale 0.25–4; a non-finite value means the default).
+/// generated (height 0.25–5 m, head scale 0.5–3, so every result stays a body the loader
+/// accepts; a non-finite value means the default).
 ///
 /// # Example
 /// ```
@@ -35,9 +36,10 @@ pub enum RestStyle {
 #[derive(Clone, Debug, PartialEq)]
 #[non_exhaustive]
 pub struct Variant {
-    /// Standing height the default proportions would have, metres: the whole body is scaled
-    /// uniformly by `height_m / 1.6` about the floor point between the feet. A larger head
-    /// ([`Variant::head_scale`]) then stands taller than this.
+    /// Nominal standing height with the default proportions, metres: the whole body is
+    /// scaled uniformly by `height_m / 1.6` about the floor point between the feet. (The
+    /// default's 1.6 m is its skeleton's height estimate; the hair tops out 3 % higher.) A
+    /// larger head ([`Variant::head_scale`]) then stands taller than this.
     pub height_m: f32,
     /// Size of the head (skin, hair, face, ponytail and the neck-to-head bone) relative to the
     /// default, scaled about the neck joint so the head stays seated on the neck. 2 is a
@@ -166,7 +168,7 @@ impl Variant {
             return 1.0;
         }
         // Divided in f32 so the default height gives exactly 1.
-        f64::from(self.height_m.clamp(0.1, 10.0) / DEFAULT_HEIGHT_M)
+        f64::from(self.height_m.clamp(0.25, 5.0) / DEFAULT_HEIGHT_M)
     }
 
     /// The head scale, clamped; exactly 1 for the default head.
@@ -174,7 +176,7 @@ impl Variant {
         if !self.head_scale.is_finite() {
             return 1.0;
         }
-        f64::from(self.head_scale.clamp(0.25, 4.0))
+        f64::from(self.head_scale.clamp(0.5, 3.0))
     }
 
     /// Whether the generated file is the default avatar's.
