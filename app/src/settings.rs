@@ -145,6 +145,10 @@ pub enum SourceSetting {
     Vmc {
         /// The port.
         port: u16,
+        /// Listen on every network interface (senders on another PC), not only on
+        /// `127.0.0.1`. VMC has no authentication, so this is off by default.
+        #[serde(default)]
+        lan: bool,
     },
     /// A BVH file.
     Bvh {
@@ -345,7 +349,10 @@ mod tests {
         };
         settings.gifts.from = ThrowFrom::Left;
         settings.second_avatar = Some(AvatarSettings {
-            source: SourceSetting::Vmc { port: 39540 },
+            source: SourceSetting::Vmc {
+                port: 39540,
+                lan: false,
+            },
             ..AvatarSettings::default()
         });
         settings.save(&path).expect("saves");

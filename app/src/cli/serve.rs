@@ -25,6 +25,9 @@ pub struct ServeArgs {
     /// Listen for VMC on this port instead of playing the demo motion.
     #[arg(long)]
     pub vmc_port: Option<u16>,
+    /// Accept VMC from other machines (listen on every interface, not only 127.0.0.1).
+    #[arg(long)]
+    pub vmc_lan: bool,
 }
 
 /// Runs until the process is stopped.
@@ -39,6 +42,7 @@ pub fn run(args: &ServeArgs) -> Result<(), CliError> {
         http_port: args.http_port,
         tits_port: args.tits_port,
         vmc_port: args.vmc_port,
+        vmc_lan: args.vmc_lan,
         ..ServeOptions::default()
     })
     .map_err(CliError::from)

@@ -43,6 +43,8 @@ pub struct ServeOptions {
     pub tits_port: Option<u16>,
     /// Listen for VMC on this port instead of playing the demo motion.
     pub vmc_port: Option<u16>,
+    /// Listen for VMC on every network interface, not only `127.0.0.1`.
+    pub vmc_lan: bool,
     /// Settings to start from (defaults when `None`; `serve_headless` then reads the
     /// user's settings file if there is one).
     pub settings: Option<Settings>,
@@ -57,6 +59,7 @@ impl Default for ServeOptions {
             http_port: None,
             tits_port: None,
             vmc_port: None,
+            vmc_lan: false,
             settings: None,
             run_for: None,
         }
@@ -83,7 +86,10 @@ impl HeadlessServer {
         // No one watches a headless ONEWAY twin.
         runtime_options.compare = false;
         if let Some(port) = options.vmc_port {
-            runtime_options.avatar_settings.source = SourceSetting::Vmc { port };
+            runtime_options.avatar_settings.source = SourceSetting::Vmc {
+                port,
+                lan: options.vmc_lan,
+            };
         }
         let mut api = settings.api.clone();
         if let Some(port) = options.http_port {

@@ -72,11 +72,13 @@ impl InputSource {
                 motion: *motion,
                 started_s: now_s,
             }),
-            SourceSetting::Vmc { port } => {
-                let config = VmcReceiverConfig {
-                    clock,
-                    ..VmcReceiverConfig::on_port(*port)
+            SourceSetting::Vmc { port, lan } => {
+                let defaults = if *lan {
+                    VmcReceiverConfig::lan(*port)
+                } else {
+                    VmcReceiverConfig::on_port(*port)
                 };
+                let config = VmcReceiverConfig { clock, ..defaults };
                 VmcReceiver::start(config)
                     .map(|r| InputSource::Vmc(Box::new(r)))
                     .map_err(|e| format!("cannot listen for VMC on port {port}: {e}"))

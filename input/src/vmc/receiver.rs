@@ -1,14 +1,20 @@
 //! The VMC receiver: a named socket thread that feeds datagrams into a shared [`VmcState`].
 //!
 //! All protocol logic lives in the pure decode and state layers; this file only moves bytes
-//! from the socket (and, when recording, into a packet log).
+//! from the socket (and, when recording, into a packet log). After each datagram the socket
+//! thread publishes the new frame in a slot of its own, so the sim reads frames, liveness
+//! and counters without ever waiting for a datagram to be applied.
+//!
+//! It listens on `127.0.0.1` unless told otherwise ([`VmcReceiverConfig::lan`]): VMC has no
+//! authentication, so only a performer who sends from another PC should open it to the
+//! network.
 
 use std::fs::File;
 use std::io::{self, BufWriter};
 use std::net::{SocketAddr, UdpSocket};
 use std::ops::ControlFlow;
 use std::path::Path;
-use std::sync::{Mutex, MutexGuard};
+use std::sync::{Arc, Mutex, MutexGuard, PoisonError};
 use std::time::Duration;
 
 use super::VmcError;
@@ -29,7 +35,7 @@ const POLL_INTERVAL: Duration = Duration::from_millis(50);
 /// Receiver settings.
 #[derive(Clone, Debug)]
 pub struct VmcReceiverConfig {
-    /// Address to listen on (default `0.0.0.0:39539`).
+    /// Address to listen on (default `127.0.0.1:39539`: this machine only).
     pub bind: SocketAddr,
     /// Which device plays which part.
     pub roles: DeviceRoles,
@@ -42,7 +48,7 @@ pub struct VmcReceiverConfig {
 impl Default for VmcReceiverConfig {
     fn default() -> Self {
         Self {
-            bind: SocketAddr::from(([0, 0, 0, 0], DEFAULT_PORT)),
+            bind: SocketAddr::from(([127, 0, 0, 1], DEFAULT_PORT)),
             roles: DeviceRoles::default(),
             lost_after_s: LOST_AFTER_S,
             clock: SourceClock::start(),
@@ -51,8 +57,17 @@ impl Default for VmcReceiverConfig {
 }
 
 impl VmcReceiverConfig {
-    /// The defaults listening on `port` of every interface.
+    /// The defaults listening on `port` of this machine only (`127.0.0.1`).
     pub fn on_port(port: u16) -> Self {
+        Self {
+            bind: SocketAddr::from(([127, 0, 0, 1], port)),
+            ..Self::default()
+        }
+    }
+
+    /// The defaults listening on `port` of every interface, for senders on another PC of
+    /// the local network.
+    pub fn lan(port: u16) -> Self {
         Self {
             bind: SocketAddr::from(([0, 0, 0, 0], port)),
             ..Self::default()
@@ -67,11 +82,21 @@ struct Shared {
     state: VmcState,
     recorder: Option<Recorder>,
     recording_error: Option<String>,
+    published: Arc<Mutex<Published>>,
+}
+
+/// What the socket thread publishes after each datagram; held only to swap or copy.
+#[derive(Clone, Debug, Default)]
+struct Published {
+    frame: Option<Arc<TrackingFrame>>,
+    last_valid_at: Option<f64>,
+    counters: VmcCounters,
 }
 
 /// A running VMC receiver. Dropping it stops the socket thread.
 pub struct VmcReceiver {
     thread: PollThread<Shared>,
+    published: Arc<Mutex<Published>>,
     local_addr: SocketAddr,
     clock: SourceClock,
     lost_after_s: f64,
@@ -86,8 +111,10 @@ impl VmcReceiver {
         })?;
         socket.set_read_timeout(Some(POLL_INTERVAL))?;
         let local_addr = socket.local_addr()?;
+        let published = Arc::new(Mutex::new(Published::default()));
         let state = Shared {
             state: VmcState::with_roles(config.roles),
+            published: Arc::clone(&published),
             ..Shared::default()
         };
         let clock = config.clock;
@@ -99,6 +126,7 @@ impl VmcReceiver {
         )?;
         Ok(Self {
             thread,
+            published,
             local_addr,
             clock: config.clock,
             lost_after_s: config.lost_after_s,
@@ -119,14 +147,21 @@ impl VmcReceiver {
         self.thread.lock()
     }
 
+    fn published(&self) -> Published {
+        self.published
+            .lock()
+            .unwrap_or_else(PoisonError::into_inner)
+            .clone()
+    }
+
     /// The latest frame (held after the sender stops), or `None` before any valid message.
     pub fn frame(&self) -> Option<TrackingFrame> {
-        self.lock().state.frame()
+        self.published().frame.map(Arc::unwrap_or_clone)
     }
 
     /// Running counters.
     pub fn counters(&self) -> VmcCounters {
-        self.lock().state.counters()
+        self.published().counters
     }
 
     /// Runs `f` on the current state (bones, status, errors).
@@ -169,7 +204,14 @@ impl VmcReceiver {
 
 impl TrackingSource for VmcReceiver {
     fn describe(&self) -> String {
-        format!("VMC on {}", self.local_addr)
+        if self.local_addr.ip().is_unspecified() {
+            format!(
+                "VMC on port {}, every network interface (LAN)",
+                self.local_addr.port()
+            )
+        } else {
+            format!("VMC on {}", self.local_addr)
+        }
     }
 
     fn frame_at(&mut self, _now: f64) -> Option<TrackingFrame> {
@@ -177,7 +219,7 @@ impl TrackingSource for VmcReceiver {
     }
 
     fn liveness(&self, now: f64) -> Liveness {
-        self.lock().state.liveness(now, self.lost_after_s)
+        Liveness::from_last_seen(self.published().last_valid_at, now, self.lost_after_s)
     }
 }
 
@@ -195,6 +237,15 @@ fn receive_one(
             let mut guard = lock_recovering(shared);
             let shared = &mut *guard;
             shared.state.apply_datagram(bytes, now);
+            let published = Published {
+                frame: shared.state.frame().map(Arc::new),
+                last_valid_at: shared.state.last_valid_at(),
+                counters: shared.state.counters(),
+            };
+            *shared
+                .published
+                .lock()
+                .unwrap_or_else(PoisonError::into_inner) = published;
             if let Some(recorder) = shared.recorder.as_mut()
                 && let Err(e) = recorder.record(now, bytes)
             {

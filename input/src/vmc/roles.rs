@@ -69,6 +69,13 @@ impl RoleAssignment {
         self.assigned.contains_key(serial)
     }
 
+    /// Whether the head or a hand is still unassigned.
+    pub(crate) fn has_free_role(&self) -> bool {
+        [Role::Head, Role::LeftHand, Role::RightHand]
+            .into_iter()
+            .any(|r| !self.taken(r))
+    }
+
     fn taken(&self, role: Role) -> bool {
         self.assigned.values().any(|&r| r == role)
     }

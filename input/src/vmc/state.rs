@@ -2,6 +2,11 @@
 //!
 //! Messages from any number of datagrams accumulate here (VirtualMotionCapture spreads one
 //! frame's bones over several), so a frame is always "the latest value of everything".
+//!
+//! Anyone who can reach the port can send, so the state is bounded: at most
+//! [`MAX_DEVICES`] devices, [`MAX_NAMED_VALUES`] blendshapes and buttons; devices, blendshapes
+//! and buttons silent for [`EXPIRE_AFTER_S`] are forgotten; and a message does bounded work
+//! (roles are only reassigned when a device without one appears while a role is free).
 
 use std::collections::BTreeMap;
 
@@ -56,11 +61,42 @@ pub struct PerformerStatus {
     pub tracking_status: Option<i32>,
 }
 
+/// Most tracked devices kept at once (a full-body SteamVR setup has about a dozen).
+pub const MAX_DEVICES: usize = 32;
+/// Most blendshape names, and most button names, kept at once (ARKit has 52 blendshapes,
+/// VRM presets 18).
+pub const MAX_NAMED_VALUES: usize = 256;
+/// A device, blendshape or button not heard of for this long is forgotten, seconds.
+pub const EXPIRE_AFTER_S: f64 = 10.0;
+/// How often silent entries are looked for, seconds.
+const EXPIRY_SWEEP_S: f64 = 1.0;
+
 #[derive(Clone, Debug, Default)]
 struct DeviceState {
     kind: Option<DeviceKind>,
     pose: Option<RigidTransform>,
     local_pose: Option<RigidTransform>,
+    last_seen: f64,
+}
+
+/// A named value with the time it was last set.
+#[derive(Clone, Copy, Debug)]
+struct Stamped<T> {
+    value: T,
+    at: f64,
+}
+
+/// Sets `name` in a capped map: a new name beyond the cap is dropped (returns `false`).
+fn set_capped<T>(map: &mut BTreeMap<String, Stamped<T>>, name: String, value: T, at: f64) -> bool {
+    if let Some(entry) = map.get_mut(&name) {
+        *entry = Stamped { value, at };
+        return true;
+    }
+    if map.len() >= MAX_NAMED_VALUES {
+        return false;
+    }
+    map.insert(name, Stamped { value, at });
+    true
 }
 
 impl DeviceState {
@@ -81,9 +117,14 @@ pub struct VmcState {
     devices: BTreeMap<String, DeviceState>,
     left: HandAnalog,
     right: HandAnalog,
-    buttons: BTreeMap<String, bool>,
-    pending_blend: BTreeMap<String, f32>,
-    blendshapes: BTreeMap<String, f32>,
+    buttons: BTreeMap<String, Stamped<bool>>,
+    pending_blend: BTreeMap<String, Stamped<f32>>,
+    blendshapes: BTreeMap<String, Stamped<f32>>,
+    /// The time of the datagram being applied.
+    now: f64,
+    last_sweep: f64,
+    /// Messages dropped because a cap was full.
+    dropped: u64,
     status: Option<PerformerStatus>,
     sender_time: Option<f32>,
     last_valid_at: Option<f64>,
@@ -104,6 +145,9 @@ impl Default for VmcState {
             buttons: BTreeMap::new(),
             pending_blend: BTreeMap::new(),
             blendshapes: BTreeMap::new(),
+            now: 0.0,
+            last_sweep: 0.0,
+            dropped: 0,
             status: None,
             sender_time: None,
             last_valid_at: None,
@@ -129,6 +173,10 @@ impl VmcState {
     /// Decodes one datagram received at `now` (seconds) and applies its messages.
     pub fn apply_datagram(&mut self, bytes: &[u8], now: f64) -> DatagramOutcome {
         self.counters.packets += 1;
+        self.now = now;
+        if (now - self.last_sweep).abs() >= EXPIRY_SWEEP_S {
+            self.forget_silent(now);
+        }
         let decoded = match decode_datagram(bytes) {
             Ok(d) => d,
             Err(e) => {
@@ -185,15 +233,28 @@ impl VmcState {
                 position,
                 rotation,
             } => {
+                if !self.devices.contains_key(&serial) && !self.make_room_for_device() {
+                    self.dropped += 1;
+                    return;
+                }
+                let now = self.now;
+                let assigned = self.roles.is_assigned(&serial);
                 let device = self.devices.entry(serial).or_default();
+                let needs_role = !assigned && device.kind != Some(kind);
                 device.kind = Some(kind);
+                device.last_seen = now;
                 let pose = Some(transform_from_unity(position, rotation));
                 if local {
                     device.local_pose = pose;
                 } else {
                     device.pose = pose;
                 }
-                self.assign_roles();
+                // Roles stick once made, so only a device that is new (or changed kind)
+                // can change them: re-running the rules for every message of every known
+                // device made a flood of serials quadratic.
+                if needs_role && self.roles.has_free_role() {
+                    self.assign_roles();
+                }
             }
             VmcMessage::Controller {
                 active,
@@ -204,11 +265,17 @@ impl VmcState {
                 ..
             } => self.apply_controller(active, &name, is_left, is_axis, axis),
             VmcMessage::BlendValue { name, value } => {
-                self.pending_blend.insert(name, value);
+                if !set_capped(&mut self.pending_blend, name, value, self.now) {
+                    self.dropped += 1;
+                }
             }
             VmcMessage::BlendApply => {
                 let pending = std::mem::take(&mut self.pending_blend);
-                self.blendshapes.extend(pending);
+                for (name, v) in pending {
+                    if !set_capped(&mut self.blendshapes, name, v.value, self.now) {
+                        self.dropped += 1;
+                    }
+                }
             }
             VmcMessage::Status {
                 loaded,
@@ -256,8 +323,51 @@ impl VmcState {
         }
         if active == 0 || active == 1 {
             let side = if is_left { "left" } else { "right" };
-            self.buttons.insert(format!("{side}:{name}"), active == 1);
+            if !set_capped(
+                &mut self.buttons,
+                format!("{side}:{name}"),
+                active == 1,
+                self.now,
+            ) {
+                self.dropped += 1;
+            }
         }
+    }
+
+    /// Makes room for one more device: forgets the longest-silent device that plays no
+    /// role, if the table is full. `false` when every slot is taken by a role.
+    fn make_room_for_device(&mut self) -> bool {
+        if self.devices.len() < MAX_DEVICES {
+            return true;
+        }
+        let oldest = self
+            .devices
+            .iter()
+            .filter(|(serial, _)| !self.roles.is_assigned(serial))
+            .min_by(|a, b| a.1.last_seen.total_cmp(&b.1.last_seen))
+            .map(|(serial, _)| serial.clone());
+        match oldest {
+            Some(serial) => {
+                self.devices.remove(&serial);
+                true
+            }
+            None => false,
+        }
+    }
+
+    /// Forgets devices, blendshapes and buttons silent for [`EXPIRE_AFTER_S`].
+    fn forget_silent(&mut self, now: f64) {
+        self.last_sweep = now;
+        let fresh = |at: f64| now - at < EXPIRE_AFTER_S;
+        self.devices.retain(|_, d| fresh(d.last_seen));
+        self.blendshapes.retain(|_, v| fresh(v.at));
+        self.pending_blend.retain(|_, v| fresh(v.at));
+        self.buttons.retain(|_, v| fresh(v.at));
+    }
+
+    /// Messages dropped because a cap (devices, blendshapes, buttons) was full.
+    pub fn dropped_messages(&self) -> u64 {
+        self.dropped
     }
 
     fn assign_roles(&mut self) {
@@ -370,8 +480,16 @@ impl VmcState {
             body: self.body_pose(),
             left: self.left,
             right: self.right,
-            buttons: self.buttons.clone(),
-            blendshapes: self.blendshapes.clone(),
+            buttons: self
+                .buttons
+                .iter()
+                .map(|(k, v)| (k.clone(), v.value))
+                .collect(),
+            blendshapes: self
+                .blendshapes
+                .iter()
+                .map(|(k, v)| (k.clone(), v.value))
+                .collect(),
         })
     }
 }
@@ -439,6 +557,43 @@ mod tests {
                 .x,
             -0.7
         );
+    }
+
+    #[test]
+    fn a_flood_of_serials_stays_bounded_and_fast() {
+        let mut s = VmcState::new();
+        let started = std::time::Instant::now();
+        for i in 0..12_000 {
+            let serial = format!("LHR-{i:08}");
+            let kind = if i % 2 == 0 {
+                "/VMC/Ext/Tra/Pos"
+            } else {
+                "/VMC/Ext/Con/Pos"
+            };
+            let t = i as f64 * (8.0 / 12_000.0);
+            s.apply_datagram(
+                &datagram(kind, pose_args(&serial, Vec3::Y, Quat::IDENTITY)),
+                t,
+            );
+            let blend = format!("shape{i}");
+            s.apply_datagram(
+                &datagram("/VMC/Ext/Blend/Val", vec![blend.into(), 0.5f32.into()]),
+                t,
+            );
+            s.apply_datagram(&datagram("/VMC/Ext/Blend/Apply", vec![]), t);
+        }
+        let took = started.elapsed();
+        assert!(s.devices.len() <= MAX_DEVICES);
+        assert!(s.blendshapes.len() <= MAX_NAMED_VALUES);
+        assert!(s.pending_blend.len() <= MAX_NAMED_VALUES);
+        let frame = s.frame().expect("frame");
+        assert!(frame.trackers.len() <= MAX_DEVICES);
+        // The two first controllers became the hands and stay.
+        assert!(frame.left_hand.is_some() && frame.right_hand.is_some());
+        assert!(took.as_secs_f32() < 5.0, "{took:?}");
+        // Ten seconds of silence forget every device and blendshape.
+        s.apply_datagram(&datagram("/VMC/Ext/T", vec![1.0f32.into()]), 30.0);
+        assert!(s.devices.is_empty() && s.blendshapes.is_empty());
     }
 
     #[test]

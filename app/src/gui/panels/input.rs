@@ -16,6 +16,8 @@ use crate::settings::SourceSetting;
 #[derive(Default)]
 pub struct InputPanel {
     vmc_port: [u16; 2],
+    /// Whether "Listen" opens the VMC port to the network.
+    vmc_lan: [bool; 2],
     hid_devices: Option<Result<Vec<HidDeviceInfo>, String>>,
     hid_open: Option<HidSource>,
     hid_error: Option<String>,
@@ -124,9 +126,14 @@ impl InputPanel {
         ui.horizontal(|ui| {
             ui.label("VMC port");
             ui.add(egui::DragValue::new(&mut self.vmc_port[slot]).range(1..=65535));
+            ui.checkbox(&mut self.vmc_lan[slot], "from LAN")
+                .on_hover_text(
+                    "Listen on every network interface, not only 127.0.0.1 (VMC has no password)",
+                );
             if ui.button("Listen").clicked() {
                 let port = self.vmc_port[slot];
-                self.set_source(cx, slot, SourceSetting::Vmc { port });
+                let lan = self.vmc_lan[slot];
+                self.set_source(cx, slot, SourceSetting::Vmc { port, lan });
             }
         });
         ui.horizontal(|ui| {
