@@ -240,9 +240,13 @@ async fn tits_throws_are_rate_limited_and_token_guarded() {
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
-async fn browser_overlays_from_any_origin_may_connect() {
+async fn browser_overlays_connect_when_their_origin_is_allowed() {
     use tokio_tungstenite::tungstenite::client::IntoClientRequest;
-    let rig = Rig::start(unlimited(), 100);
+    let config = ApiConfig {
+        allowed_origins: vec!["https://overlay.example".into()],
+        ..unlimited()
+    };
+    let rig = Rig::start(config, 100);
     let mut request = format!("ws://{}/websocket", rig.tits())
         .into_client_request()
         .expect("request");
@@ -252,7 +256,7 @@ async fn browser_overlays_from_any_origin_may_connect() {
     );
     let (mut socket, _) = tokio_tungstenite::connect_async(request)
         .await
-        .expect("T.I.T.S. accepts any origin");
+        .expect("T.I.T.S. accepts an allowed origin");
     let response = ask(&mut socket, "o", "TITSTriggerListRequest", json!({})).await;
     assert_eq!(response["messageType"], "TITSTriggerListResponse");
 }

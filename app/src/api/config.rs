@@ -78,7 +78,8 @@ pub struct ApiConfig {
     /// Web origins (`scheme://host:port`) besides the API's own whose pages may call the
     /// HTTP API from a browser; `"*"` allows any. Other cross-origin browser requests are
     /// refused, so a web page the streamer visits cannot throw or clear. Bots send no
-    /// `Origin` and are unaffected; the T.I.T.S. socket accepts any origin, as T.I.T.S. does.
+    /// `Origin` and are unaffected. The T.I.T.S. socket refuses every browser origin not
+    /// listed here (T.I.T.S. clients send none).
     pub allowed_origins: Vec<String>,
     /// Worker threads of the API's own tokio runtime.
     pub worker_threads: usize,

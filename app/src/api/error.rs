@@ -29,6 +29,9 @@ pub enum ApiError {
     BadToken(&'static str),
 }
 
+/// Longest error message a client gets back, in bytes.
+pub const MAX_MESSAGE_BYTES: usize = 200;
+
 /// A refused request: an HTTP status, a message, and for 429 how long to wait.
 #[derive(Debug, Clone, PartialEq)]
 pub struct RequestError {
@@ -41,11 +44,21 @@ pub struct RequestError {
 }
 
 impl RequestError {
-    /// An error with `status` and `message`.
+    /// An error with `status` and `message`; the message is cut to [`MAX_MESSAGE_BYTES`]
+    /// (it may quote the request, which must not come back in full).
     pub fn new(status: StatusCode, message: impl Into<String>) -> Self {
+        let mut message = message.into();
+        if message.len() > MAX_MESSAGE_BYTES {
+            let mut end = MAX_MESSAGE_BYTES - '…'.len_utf8();
+            while !message.is_char_boundary(end) {
+                end -= 1;
+            }
+            message.truncate(end);
+            message.push('…');
+        }
         RequestError {
             status,
-            message: message.into(),
+            message,
             retry_after_s: None,
         }
     }

@@ -33,6 +33,7 @@ mod guard;
 mod http;
 mod icons;
 mod link;
+mod listener;
 mod server;
 pub mod tits;
 mod ws;
@@ -50,4 +51,5 @@ pub use link::{
     ApiHandles, ApiState, AvatarStatus, DEFAULT_COMMAND_QUEUE, DEFAULT_OBJECT_CAP, HitEvent,
     HitPublisher, RuntimeEnd, SimHealth,
 };
+pub use listener::{HEADER_READ_TIMEOUT, IDLE_TIMEOUT, MAX_CONNECTIONS_PER_IP};
 pub use server::ApiServer;

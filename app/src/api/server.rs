@@ -13,6 +13,7 @@ use super::desk::{Caller, Desk, ThrowOutcome, ThrowRequest};
 use super::error::{ApiError, RequestError};
 use super::guard::generate_token;
 use super::link::ApiHandles;
+use super::listener::{self, ConnectionLimits};
 use super::{http, tits};
 
 /// How long shutdown waits for open requests before dropping them.
@@ -211,37 +212,28 @@ async fn serve(
         }
     });
 
-    let when_stopped = |mut stopped: watch::Receiver<bool>| async move {
-        // An error means the sender is gone, which also means stop.
-        let _ = stopped.wait_for(|stop| *stop).await;
-    };
-    let http_app =
-        http::router(Arc::clone(&desk)).into_make_service_with_connect_info::<SocketAddr>();
-    let http_server =
-        axum::serve(http_listener, http_app).with_graceful_shutdown(when_stopped(stopped.clone()));
+    let limits = Arc::new(ConnectionLimits::default());
+    let http_server = listener::serve(
+        http_listener,
+        http::router(Arc::clone(&desk)),
+        Arc::clone(&limits),
+        stopped.clone(),
+    );
     let tits_server = async {
-        match tits_listener {
-            Some(listener) => {
-                let app = tits::router(Arc::clone(&desk))
-                    .into_make_service_with_connect_info::<SocketAddr>();
-                axum::serve(listener, app)
-                    .with_graceful_shutdown(when_stopped(stopped.clone()))
-                    .await
-            }
-            None => Ok(()),
+        if let Some(listener) = tits_listener {
+            listener::serve(
+                listener,
+                tits::router(Arc::clone(&desk)),
+                Arc::clone(&limits),
+                stopped.clone(),
+            )
+            .await;
         }
     };
     let both = async { tokio::join!(http_server, tits_server) };
     let mut stop_signal = stopped.clone();
     tokio::select! {
-        (http, tits) = both => {
-            if let Err(e) = http {
-                tracing::error!("gift API HTTP server failed: {e}");
-            }
-            if let Err(e) = tits {
-                tracing::error!("T.I.T.S. server failed: {e}");
-            }
-        }
+        ((), ()) = both => {}
         // Graceful shutdown waits for open connections; give them a bounded grace.
         () = async {
             let _ = stop_signal.wait_for(|stop| *stop).await;

@@ -50,7 +50,43 @@ pub(crate) fn router(desk: Arc<Desk>) -> Router {
             Arc::clone(&desk),
             http::tits_guard,
         ))
+        .layer(middleware::from_fn_with_state(
+            Arc::clone(&desk),
+            origin_guard,
+        ))
         .with_state(desk)
+}
+
+/// Refuses browser pages: T.I.T.S. clients (Streamer.bot, MixItUp, bots) send no `Origin`,
+/// while a page the streamer happens to open does, and must not be able to throw. Origins
+/// listed in `allowed_origins` (an overlay of one's own) may connect.
+async fn origin_guard(
+    State(desk): State<Arc<Desk>>,
+    request: axum::extract::Request,
+    next: middleware::Next,
+) -> Response {
+    match request.headers().get(axum::http::header::ORIGIN) {
+        None => next.run(request).await,
+        Some(origin) => {
+            let origin = origin.to_str().unwrap_or("");
+            let allowed = desk
+                .config
+                .allowed_origins
+                .iter()
+                .any(|a| a == "*" || a.eq_ignore_ascii_case(origin));
+            if allowed {
+                next.run(request).await
+            } else {
+                RequestError::new(
+                    axum::http::StatusCode::FORBIDDEN,
+                    format!(
+                        "browser origin {origin:?} refused: add it to allowed_origins to let a page use the T.I.T.S. socket"
+                    ),
+                )
+                .into_response()
+            }
+        }
+    }
 }
 
 /// Now as T.I.T.S. stamps it: 100 ns ticks since 1601-01-01 UTC.
@@ -108,19 +144,40 @@ async fn events_upgrade(
 }
 
 async fn serve_requests(desk: Arc<Desk>, client: IpAddr, mut socket: WebSocket) {
-    while let Some(Ok(message)) = socket.recv().await {
+    let mut strikes = ws::Strikes::default();
+    loop {
+        let message = match socket.recv().await {
+            Some(Ok(message)) => message,
+            Some(Err(e)) if ws::is_too_big(&e) => {
+                let _ = socket
+                    .send(ws::close(ws::CLOSE_TOO_BIG, "message too big"))
+                    .await;
+                break;
+            }
+            Some(Err(_)) | None => break,
+        };
         let reply = match message {
             Message::Text(text) => handle_request(&desk, client, text.as_str()),
             Message::Binary(bytes) => match std::str::from_utf8(&bytes) {
                 Ok(text) => handle_request(&desk, client, text),
-                Err(_) => api_error(
-                    "",
-                    &RequestError::bad_request("messages must be UTF-8 JSON"),
-                ),
+                Err(_) => match desk.charge_request(client) {
+                    Err(refusal) => api_error("", &refusal),
+                    Ok(()) => api_error(
+                        "",
+                        &RequestError::bad_request("messages must be UTF-8 JSON"),
+                    ),
+                },
             },
             Message::Ping(_) | Message::Pong(_) => continue,
             Message::Close(_) => break,
         };
+        let status = reply["data"]["errorID"].as_u64().map(|s| s as u16);
+        if strikes.note(status) {
+            let _ = socket
+                .send(ws::close(ws::CLOSE_POLICY, "rate limit exceeded"))
+                .await;
+            break;
+        }
         if socket
             .send(Message::Text(reply.to_string().into()))
             .await
@@ -198,6 +255,10 @@ fn decimal(x: f32) -> f64 {
 
 /// Answers one request message; never panics on any input.
 pub(crate) fn handle_request(desk: &Desk, client: IpAddr, text: &str) -> Value {
+    // Every message is charged, so a flood of garbage is limited like a flood of requests.
+    if let Err(refusal) = desk.charge_request(client) {
+        return api_error("", &refusal);
+    }
     let message: Value = match serde_json::from_str(text) {
         Ok(message) => message,
         Err(e) => return api_error("", &RequestError::bad_request(format!("invalid JSON: {e}"))),
@@ -246,7 +307,6 @@ fn respond(
         .get("messageType")
         .and_then(Value::as_str)
         .ok_or_else(|| RequestError::bad_request("missing messageType"))?;
-    desk.charge_request(client)?;
     let caller = Caller::Client(client);
     match message_type {
         "TITSItemListRequest" => {

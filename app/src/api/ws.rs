@@ -58,17 +58,32 @@ async fn serve(
     socket: WebSocket,
 ) {
     let (mut outgoing, mut incoming) = socket.split();
+    let mut strikes = Strikes::default();
     loop {
         let reply = tokio::select! {
-            message = incoming.next() => match message {
-                Some(Ok(Message::Text(text))) => handle_message(&desk, client, text.as_str()).to_string(),
-                Some(Ok(Message::Binary(_))) => error_reply(
-                    &RequestError::bad_request("send commands as text JSON messages"),
-                    None,
-                )
-                .to_string(),
-                Some(Ok(Message::Ping(_) | Message::Pong(_))) => continue,
-                Some(Ok(Message::Close(_)) | Err(_)) | None => break,
+            message = incoming.next() => {
+                let reply = match message {
+                    Some(Ok(Message::Text(text))) => handle_message(&desk, client, text.as_str()),
+                    Some(Ok(Message::Binary(_))) => match desk.charge_request(client) {
+                        Err(refusal) => error_reply(&refusal, None),
+                        Ok(()) => error_reply(
+                            &RequestError::bad_request("send commands as text JSON messages"),
+                            None,
+                        ),
+                    },
+                    Some(Ok(Message::Ping(_) | Message::Pong(_))) => continue,
+                    Some(Err(e)) if is_too_big(&e) => {
+                        let _ = outgoing.send(close(CLOSE_TOO_BIG, "message too big")).await;
+                        break;
+                    }
+                    Some(Ok(Message::Close(_)) | Err(_)) | None => break,
+                };
+                let status = reply.get("status").and_then(Value::as_u64).map(|s| s as u16);
+                if strikes.note(status) {
+                    let _ = outgoing.send(close(CLOSE_POLICY, "rate limit exceeded")).await;
+                    break;
+                }
+                reply.to_string()
             },
             hit = hits.recv() => match hit {
                 Ok(hit) => match serde_json::to_string(&HitMessage { kind: "hit", hit: &hit }) {
@@ -106,8 +121,49 @@ fn error_reply(error: &RequestError, id: Option<&Value>) -> Value {
     reply
 }
 
-/// Answers one client message; never panics on any input.
+/// Close code for a message larger than the limit (RFC 6455 §7.4.1).
+pub(crate) const CLOSE_TOO_BIG: u16 = 1009;
+/// Close code for a client that breaks the rules (here: keeps sending while refused).
+pub(crate) const CLOSE_POLICY: u16 = 1008;
+/// Refusals in a row (rate limited) after which a WebSocket client is closed with 1008.
+pub(crate) const MAX_REFUSALS_IN_A_ROW: u32 = 200;
+
+/// Whether a receive error is tungstenite's "message too long" (its capacity error).
+pub(crate) fn is_too_big(error: &axum::Error) -> bool {
+    let text = error.to_string();
+    text.contains("Message too long") || text.contains("Space limit exceeded")
+}
+
+/// The close frame a session ends with.
+pub(crate) fn close(code: u16, reason: &'static str) -> Message {
+    Message::Close(Some(axum::extract::ws::CloseFrame {
+        code,
+        reason: reason.into(),
+    }))
+}
+
+/// Counts a client's refusals in a row; `true` once it should be closed with 1008.
+#[derive(Debug, Default)]
+pub(crate) struct Strikes(u32);
+
+impl Strikes {
+    /// Notes a reply with `status`; `true` when the client exceeded the limit.
+    pub(crate) fn note(&mut self, status: Option<u16>) -> bool {
+        if status == Some(429) {
+            self.0 += 1;
+        } else {
+            self.0 = 0;
+        }
+        self.0 > MAX_REFUSALS_IN_A_ROW
+    }
+}
+
+/// Answers one client message; never panics on any input. Every message, valid or not,
+/// is charged to the client's request budget first.
 pub(crate) fn handle_message(desk: &Desk, client: IpAddr, text: &str) -> Value {
+    if let Err(refusal) = desk.charge_request(client) {
+        return error_reply(&refusal, None);
+    }
     let message: Value = match serde_json::from_str(text) {
         Ok(message) => message,
         Err(e) => {
@@ -130,7 +186,6 @@ pub(crate) fn handle_message(desk: &Desk, client: IpAddr, text: &str) -> Value {
 }
 
 fn command_reply(desk: &Desk, client: IpAddr, message: &Value) -> Result<Value, RequestError> {
-    desk.charge_request(client)?;
     let caller = Caller::Client(client);
     match message.get("type").and_then(Value::as_str) {
         Some("throw") => {
