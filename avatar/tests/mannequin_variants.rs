@@ -69,6 +69,15 @@ fn written(avatar: &Avatar) -> Vec<Vec3> {
         .collect()
 }
 
+/// The largest distance between corresponding points of two equally long lists.
+fn farthest(a: &[Vec3], b: &[Vec3]) -> f32 {
+    assert_eq!(a.len(), b.len(), "point counts");
+    a.iter()
+        .zip(b)
+        .map(|(a, b)| (*a - *b).length())
+        .fold(0.0, f32::max)
+}
+
 /// Bounds `(min, max)` of the rest vertices a bone dominates.
 fn bone_bounds(avatar: &Avatar, bone: B) -> (Vec3, Vec3) {
     let by_bone = avatar.rest_vertices_by_bone();
@@ -175,12 +184,7 @@ fn rest_skin_is_the_written_mesh_and_sane() {
         let rest_pose = avatar.skeleton.rest_pose();
         let at_rest = skinned(avatar, &rest_pose);
         let mesh = written(avatar);
-        assert_eq!(at_rest.len(), mesh.len());
-        let worst = at_rest
-            .iter()
-            .zip(&mesh)
-            .map(|(a, b)| (*a - *b).length())
-            .fold(0.0f32, f32::max);
+        let worst = farthest(&at_rest, &mesh);
         assert!(worst < 1e-4 * height, "{name}: bind pose off by {worst} m");
         let by_bone = avatar.rest_vertices_by_bone();
         for bone in avatar.skeleton.bones() {
@@ -334,12 +338,7 @@ fn rotated_rest_frames_normalize_to_the_default() {
     let pose = test_pose(default);
     let want = skinned(default, &pose);
     let got = skinned(rotated, &pose);
-    assert_eq!(want.len(), got.len());
-    let worst = want
-        .iter()
-        .zip(&got)
-        .map(|(a, b)| (*a - *b).length())
-        .fold(0.0f32, f32::max);
+    let worst = farthest(&want, &got);
     assert!(worst < 2e-4, "posed meshes differ by {worst} m");
     // Raw rotations round-trip through the normalized pose.
     let raw = rotated.raw_from_normalized(&pose);
@@ -381,11 +380,7 @@ fn rotated_rest_matches_its_unrotated_twin_up_to_scale() {
     );
     assert_same_rig(&tall.skeleton, &member("default").skeleton, 1.25);
     let pose = test_pose(&plain);
-    let worst = skinned(&plain, &pose)
-        .iter()
-        .zip(skinned(rotated, &pose))
-        .map(|(a, b)| (*a - b).length())
-        .fold(0.0f32, f32::max);
+    let worst = farthest(&skinned(&plain, &pose), &skinned(rotated, &pose));
     assert!(worst < 2e-4, "{worst}");
 }
 
@@ -406,12 +401,7 @@ fn rotated_rest_ponytail_swings_like_the_default() {
     };
     let want = tails(member("default"));
     let got = tails(member("rotated"));
-    assert_eq!(want.len(), got.len());
-    let worst = want
-        .iter()
-        .zip(&got)
-        .map(|(a, b)| (*a - *b).length())
-        .fold(0.0f32, f32::max);
+    let worst = farthest(&want, &got);
     assert!(worst < 1e-3, "ponytail tails differ by {worst} m");
 }
 
