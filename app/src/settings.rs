@@ -13,6 +13,8 @@ use serde::{Deserialize, Serialize};
 
 use crate::api::{ApiConfig, ThrowFrom, UserItemSpec};
 
+mod validate;
+
 /// Environment variable that overrides the settings file's path (tests, portable installs).
 pub const SETTINGS_PATH_VAR: &str = "PLIANT_SETTINGS";
 
@@ -286,10 +288,16 @@ impl Settings {
                 });
             }
         };
-        toml::from_str(&text).map_err(|source| SettingsError::Parse {
-            path: path.to_owned(),
-            source,
-        })
+        let settings: Settings =
+            toml::from_str(&text).map_err(|source| SettingsError::Parse {
+                path: path.to_owned(),
+                source,
+            })?;
+        let (settings, notices) = settings.validated();
+        for notice in notices {
+            tracing::warn!("{}: {notice}", path.display());
+        }
+        Ok(settings)
     }
 
     /// Writes settings to `path` atomically: a temporary file beside it, flushed to disk,

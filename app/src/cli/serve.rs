@@ -2,7 +2,7 @@
 
 use std::path::PathBuf;
 
-use crate::runtime::{AvatarChoice, ServeOptions, serve_headless};
+use crate::runtime::{AvatarChoice, ServeOptions, UnusableAvatar, serve_headless};
 
 use super::output::CliError;
 
@@ -45,5 +45,8 @@ pub fn run(args: &ServeArgs) -> Result<(), CliError> {
         vmc_lan: args.vmc_lan,
         ..ServeOptions::default()
     })
-    .map_err(CliError::from)
+    .map_err(|e| match e.downcast_ref::<UnusableAvatar>() {
+        Some(unusable) => CliError::unusable(unusable),
+        None => CliError::from(e),
+    })
 }

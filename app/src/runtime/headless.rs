@@ -10,6 +10,11 @@ use anyhow::Context as _;
 use super::{Notice, Runtime, RuntimeOptions, load_avatar};
 use crate::settings::{Settings, SourceSetting};
 
+/// The avatar given to the headless server cannot be used (the CLI exits with status 2).
+#[derive(Debug, thiserror::Error)]
+#[error("{0}")]
+pub struct UnusableAvatar(pub String);
+
 /// Which avatar the headless server simulates.
 #[derive(Clone, Debug, Default, PartialEq, Eq)]
 pub enum AvatarChoice {
@@ -81,7 +86,7 @@ impl HeadlessServer {
             AvatarChoice::Default => None,
             AvatarChoice::File(path) => Some(path.as_path()),
         };
-        let avatar = load_avatar(path).map_err(anyhow::Error::msg)?;
+        let avatar = load_avatar(path).map_err(UnusableAvatar)?;
         let mut runtime_options = RuntimeOptions::from_settings(&settings, avatar);
         // No one watches a headless ONEWAY twin.
         runtime_options.compare = false;

@@ -31,7 +31,7 @@ mod source;
 mod supervisor;
 
 pub use command::{Command, FallingObject, Playback, Slot};
-pub use headless::{AvatarChoice, HeadlessServer, ServeOptions, serve_headless};
+pub use headless::{AvatarChoice, HeadlessServer, ServeOptions, UnusableAvatar, serve_headless};
 pub use latency::LatencyProbe;
 pub use scene::{ScenePreset, SubjectMotion};
 pub use snapshot::{
