@@ -1,15 +1,27 @@
-//! `pliant eval scenes` in-process on the default avatar (issue 8, paper §4.2): every scene
-//! with the scripted partner, the numbers the physics should give, and the CSV / PNG / JSON
-//! files.
+//! `pliant eval scenes` in-process on the default avatar (paper §4.2): every scene with the
+//! scripted partner, the numbers the physics should give, and the CSV / PNG / JSON files.
+//! Every run of every scene must keep the two avatars within 1 cm of each other.
 
 use pliant_eval::EvalAvatar;
 use pliant_eval::scenes::{self, Pictures, Role, SceneId, ScenesReport};
 
-/// The issue's limit on interpenetration between the avatars, m.
+/// The limit on interpenetration between the avatars, m.
 const MAX_PENETRATION_M: f64 = 0.01;
 
+/// The scenes each test below plays; together they are every scene of the library.
+const CONTACT: [SceneId; 4] = [
+    SceneId::HighFive,
+    SceneId::SlapWeak,
+    SceneId::SlapStrong,
+    SceneId::Punch,
+];
+const JOINED: [SceneId; 2] = [SceneId::Handshake, SceneId::Pull];
+const PUSHING: [SceneId; 2] = [SceneId::BrushAway, SceneId::Hug];
+const FALLING: [SceneId; 1] = [SceneId::FallingObjects];
+
 /// Runs `ids` on the built-in avatar (both roles), with contact sheets into a temporary
-/// folder, checks every file, and returns the report.
+/// folder, checks every file and that no run lets the avatars interpenetrate more than
+/// [`MAX_PENETRATION_M`], and returns the report.
 fn run_scenes(ids: &[SceneId], name: &str) -> ScenesReport {
     let avatar = pliant_avatar::Avatar::builtin_default().expect("built-in avatar");
     let vertices = avatar.rest_vertices_by_bone();
@@ -58,7 +70,17 @@ fn run_scenes(ids: &[SceneId], name: &str) -> ScenesReport {
             Pictures::NotRequested => panic!("models and a folder were given"),
         }
         assert_eq!(run.sim_resets, 0, "{}: the simulation blew up", run.label);
+        assert!(
+            run.max_penetration_m <= MAX_PENETRATION_M,
+            "{}: avatars interpenetrate {:.4} m at {:.2} s ({:?})",
+            run.label,
+            run.max_penetration_m,
+            run.max_penetration_at_s,
+            run.max_penetration_bones
+        );
     }
+    let played: usize = ids.iter().map(|id| id.subject_k_stiffs().len()).sum();
+    assert_eq!(report.runs.len(), played, "one run per scene variant");
     let json: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(dir.join("scenes.json")).expect("json"))
             .expect("json parses");
@@ -80,43 +102,9 @@ fn peak(report: &ScenesReport, label: &str, probe: &str) -> f64 {
         .peak_disp_m
 }
 
-fn assert_no_deep_penetration(report: &ScenesReport, labels: &[&str]) {
-    for run in report
-        .runs
-        .iter()
-        .filter(|r| labels.contains(&r.label.as_str()))
-    {
-        assert!(
-            run.max_penetration_m <= MAX_PENETRATION_M,
-            "{}: avatars interpenetrate {:.4} m at {:.2} s",
-            run.label,
-            run.max_penetration_m,
-            run.max_penetration_at_s
-        );
-    }
-}
-
 #[test]
 fn contact_scenes_move_both_avatars_and_braced_ones_less() {
-    let report = run_scenes(
-        &[
-            SceneId::HighFive,
-            SceneId::SlapWeak,
-            SceneId::SlapStrong,
-            SceneId::Punch,
-        ],
-        "contact",
-    );
-    assert_no_deep_penetration(
-        &report,
-        &[
-            "high-five",
-            "slap-weak-k1",
-            "slap-weak-k9",
-            "slap-strong-k1",
-            "punch",
-        ],
-    );
+    let report = run_scenes(&CONTACT, "contact");
     // High five: both hands are pushed back on contact.
     for probe in ["subject_right_hand", "partner_left_hand"] {
         let d = peak(&report, "high-five", probe);
@@ -146,7 +134,7 @@ fn contact_scenes_move_both_avatars_and_braced_ones_less() {
 
 #[test]
 fn joined_hands_drag_and_the_braced_avatar_wins_the_pull() {
-    let report = run_scenes(&[SceneId::Handshake, SceneId::Pull], "joined");
+    let report = run_scenes(&JOINED, "joined");
     for label in ["handshake", "pull"] {
         let run = report.run(label).expect("run");
         assert!(
@@ -179,7 +167,7 @@ fn joined_hands_drag_and_the_braced_avatar_wins_the_pull() {
 
 #[test]
 fn heavy_objects_move_the_body_more_and_k_stiff_9_endures() {
-    let report = run_scenes(&[SceneId::FallingObjects], "falling");
+    let report = run_scenes(&FALLING, "falling");
     let ball = peak(&report, "falling-objects", "head_ball_1kg_k1");
     let cube = peak(&report, "falling-objects", "head_cube_3kg_k1");
     let weight = peak(&report, "falling-objects", "head_weight_10kg_k1");
@@ -197,11 +185,45 @@ fn heavy_objects_move_the_body_more_and_k_stiff_9_endures() {
 }
 
 #[test]
-#[ignore = "issue 8: > 1 cm measured: strong slap braced 2.4 cm at the impact (5 cm per step at 120 Hz), handshake 3.7 cm and pull 4.0 cm (the 100 kN/m spring pulls the joined palms' centres together and presses them into each other); numbers in eval/README.md"]
-fn strong_slaps_and_joined_hands_stay_within_1_cm() {
-    let report = run_scenes(
-        &[SceneId::SlapStrong, SceneId::Handshake, SceneId::Pull],
-        "penetration",
+fn the_stiffer_avatar_brushes_away_and_the_braced_one_refuses_the_hug() {
+    let report = run_scenes(&PUSHING, "pushing");
+    // Brushing away: the stroking partner's k_stiff mirrors the subject's; the stiffer of
+    // the two moves the other (its hand or forearm moves less from its input).
+    let braced = report.run("brush-away-k9").expect("brush-away-k9");
+    assert_eq!((braced.subject_k_stiff, braced.partner_k_stiff), (9.0, 1.0));
+    assert_eq!(braced.winner, Some(Role::Subject), "{:?}", braced.probes);
+    let relaxed = report.run("brush-away-k1").expect("brush-away-k1");
+    assert_eq!(relaxed.winner, Some(Role::Partner), "{:?}", relaxed.probes);
+    // The brush pushes the relaxed partner's hand well off the arm it strokes.
+    let brushed = peak(&report, "brush-away-k9", "partner_right_hand");
+    assert!(brushed > 0.05, "brushed-away hand moved {brushed:.4} m");
+    // Refusing a hug: the braced subject pushes the relaxed partner back by the chest and
+    // stays put itself; the pushed partner's feet slide.
+    let hug = report.run("hug").expect("hug");
+    assert_eq!(hug.winner, Some(Role::Subject), "{:?}", hug.probes);
+    let pushed = peak(&report, "hug", "partner_chest");
+    let held = peak(&report, "hug", "subject_chest");
+    assert!(
+        pushed > 0.02 && pushed > 3.0 * held,
+        "partner chest {pushed:.4} m, subject chest {held:.4} m"
     );
-    assert_no_deep_penetration(&report, &["slap-strong-k9", "handshake", "pull"]);
+    for foot in ["partner_left_foot", "partner_right_foot"] {
+        let slide = peak(&report, "hug", foot);
+        assert!(slide.is_finite() && slide < 0.2, "{foot} slid {slide:.4} m");
+    }
+}
+
+#[test]
+fn the_tests_above_play_every_scene_including_brush_away_and_hug() {
+    let played: Vec<SceneId> = [&CONTACT[..], &JOINED, &PUSHING, &FALLING].concat();
+    for id in SceneId::ALL {
+        assert!(played.contains(&id), "{} is not played", id.name());
+    }
+    assert_eq!(played.len(), SceneId::ALL.len());
+    for name in ["brush-away", "hug"] {
+        assert!(
+            SceneId::parse(name).is_some_and(|id| SceneId::ALL.contains(&id)),
+            "{name} is a scene"
+        );
+    }
 }

@@ -50,5 +50,5 @@ pub use gift::{GiftId, GiftInfo, GiftShape, GiftSpec};
 pub use hit::HitEvent;
 pub use kinematics::DriveTargets;
 pub use robustness::{TargetOutcome, TargetRejection};
-pub use spring::{SpringEnd, SpringId, SpringSpec};
+pub use spring::{SpringAnchors, SpringEnd, SpringId, SpringSpec};
 pub use world::{AvatarId, MAX_AVATARS, StaticId, World, WorldStats};

@@ -508,6 +508,7 @@ impl World {
         }
         let a = self.resolve_spring_end(spec.a)?;
         let b = self.resolve_spring_end(spec.b)?;
+        let (a, b) = spring::place_anchors(&self.main, a, b, spec.anchors);
         if a.0 == b.0 {
             return Err(SimError::InvalidSpring("both ends are the same body"));
         }
@@ -590,24 +591,49 @@ impl World {
     /// Deepest interpenetration (m) between any collider of avatar `a` and any of avatar
     /// `b` in the last step's contacts (0 when they do not touch).
     pub fn max_penetration_between(&self, a: AvatarId, b: AvatarId) -> f32 {
-        let mut deepest = 0.0_f32;
+        self.deepest_contact_between(a, b).map_or(0.0, |c| c.0)
+    }
+
+    /// The deepest interpenetration between avatars `a` and `b` in the last step's contacts
+    /// and the two bones it is between (`a`'s first); `None` when nothing overlaps.
+    pub fn deepest_contact_between(
+        &self,
+        a: AvatarId,
+        b: AvatarId,
+    ) -> Option<(f32, HumanoidBone, HumanoidBone)> {
+        let mut deepest: Option<(f32, HumanoidBone, HumanoidBone)> = None;
+        let bone = |slot: u32, part: usize| {
+            let avatar = self.avatar(AvatarId(slot)).ok()?;
+            avatar.model.parts().get(part).map(|p| p.bone)
+        };
         for pair in self.main.narrow_phase.contact_pairs() {
             let owner = |h| {
                 self.main
                     .colliders
                     .get(h)
                     .and_then(|c| crate::hit::decode_avatar(c.user_data))
-                    .map(|(slot, _)| slot)
             };
-            let (Some(s1), Some(s2)) = (owner(pair.collider1), owner(pair.collider2)) else {
+            let (Some((s1, p1)), Some((s2, p2))) = (owner(pair.collider1), owner(pair.collider2))
+            else {
                 continue;
             };
-            if !((s1 == a.0 && s2 == b.0) || (s1 == b.0 && s2 == a.0)) {
+            let (part_a, part_b) = if s1 == a.0 && s2 == b.0 {
+                (p1, p2)
+            } else if s1 == b.0 && s2 == a.0 {
+                (p2, p1)
+            } else {
                 continue;
-            }
+            };
             for manifold in pair.manifolds() {
                 for point in &manifold.points {
-                    deepest = deepest.max(-point.dist);
+                    let depth = -point.dist;
+                    if depth > 0.0 && deepest.is_none_or(|d| depth > d.0) {
+                        let (Some(bone_a), Some(bone_b)) = (bone(a.0, part_a), bone(b.0, part_b))
+                        else {
+                            continue;
+                        };
+                        deepest = Some((depth, bone_a, bone_b));
+                    }
                 }
             }
         }

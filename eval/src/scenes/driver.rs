@@ -233,12 +233,12 @@ impl SceneDriver {
                 if gap > SceneEvent::MAX_SPRING_GAP_M {
                     return Ok(format!("spring skipped: wrists {gap:.2} m apart"));
                 }
-                let id = world.attach_spring(SpringSpec::hand_to_hand(
-                    subject,
-                    *subject_hand,
-                    partner,
-                    *partner_hand,
-                ))?;
+                // Anchored where the palms touch: at the palms' centres the spring's rest
+                // state has the hands inside each other and it presses them together.
+                let id = world.attach_spring(
+                    SpringSpec::hand_to_hand(subject, *subject_hand, partner, *partner_hand)
+                        .touching(),
+                )?;
                 self.springs.push(id);
                 Ok(format!("spring attached (wrists {gap:.2} m apart)"))
             }

@@ -1,9 +1,10 @@
 //! `pliant eval scenes` (paper §4.2): the paper's two-avatar scenes with a scripted partner
 //! — high five, weak and strong slap (the slapped avatar relaxed and braced), handshake and
-//! pulling by the hand (the paper's hand spring), a weak punch, and falling objects with
-//! k_stiff raised mid-scene — played headless, measured every physics step (deepest
-//! interpenetration between the avatars, each probed bone's displacement from its input
-//! pose, who wins a pull) and written as a CSV per scene plus a rendered contact sheet.
+//! pulling by the hand (the paper's hand spring), a weak punch, brushing away a stroking
+//! hand, refusing a hug, and falling objects with k_stiff raised mid-scene — played
+//! headless, measured every physics step (deepest interpenetration between the avatars,
+//! each probed bone's displacement from its input pose, who wins a pull or a push) and
+//! written as a CSV per scene plus a rendered contact sheet.
 //!
 //! A scene is data ([`SceneScript`]: placed actors with timed head and hand paths, timed
 //! events, probes); [`SceneDriver`] plays one into any `pliant_sim::World`, which is how
@@ -105,11 +106,13 @@ pub struct SceneRun {
     pub subject_k_stiff: f32,
     /// The partner's k_stiff.
     pub partner_k_stiff: f32,
-    /// Deepest interpenetration between the two avatars over the scene, m (issue 8:
+    /// Deepest interpenetration between the two avatars over the scene, m (the target:
     /// ≤ 0.01).
     pub max_penetration_m: f64,
     /// When, s from the scene's start.
     pub max_penetration_at_s: f64,
+    /// Between which bones (the subject's, the partner's); `None` when they never overlap.
+    pub max_penetration_bones: Option<(HumanoidBone, HumanoidBone)>,
     /// The probes, in script order.
     pub probes: Vec<ProbeResult>,
     /// Who won a push or pull (moved less from its input pose), where the scene has one.
@@ -265,6 +268,13 @@ impl fmt::Display for ScenesReport {
                 r.winner.map_or("-", Role::name),
                 probes.join(", ")
             )?;
+            if let Some((a, b)) = r.max_penetration_bones {
+                writeln!(
+                    f,
+                    "    deepest overlap at t={:.2} s: subject {a} / partner {b}",
+                    r.max_penetration_at_s
+                )?;
+            }
             for e in &r.events {
                 writeln!(f, "    t={:.2} s: {}", e.at_s, e.outcome)?;
             }

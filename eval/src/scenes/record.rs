@@ -22,6 +22,8 @@ pub struct SceneSample {
     pub t: f64,
     /// Deepest interpenetration between the two avatars, m.
     pub penetration_m: f64,
+    /// The bones it is between (subject's, partner's), when they overlap.
+    pub penetration_bones: Option<(HumanoidBone, HumanoidBone)>,
     /// Each probe's displacement from its input pose, m (script order).
     pub probe_disp_m: Vec<f64>,
     /// The subject's k_stiff in force.
@@ -168,9 +170,11 @@ pub fn record(script: &SceneScript, options: &ScenesOptions<'_>) -> Result<Scene
             let got = bone_world(&world, id, p.bone)?.transform_point(p.centre_in_bone);
             probe_disp_m.push(f64::from((got - wanted).length()));
         }
+        let deepest = world.deepest_contact_between(subject, partner);
         samples.push(SceneSample {
             t,
-            penetration_m: f64::from(world.max_penetration_between(subject, partner)),
+            penetration_m: deepest.map_or(0.0, |(depth, _, _)| f64::from(depth)),
+            penetration_bones: deepest.map(|(_, a, b)| (a, b)),
             probe_disp_m,
             subject_k_stiff: f64::from(world.k_stiff(subject)?),
         });
@@ -259,9 +263,9 @@ fn summarize(
     events: Vec<FiredEvent>,
     resets: u64,
 ) -> SceneRun {
-    let (pen_at, pen) = samples.iter().fold((0.0, 0.0_f64), |m, s| {
+    let (pen_at, pen, pen_bones) = samples.iter().fold((0.0, 0.0_f64, None), |m, s| {
         if s.penetration_m > m.1 {
-            (s.t, s.penetration_m)
+            (s.t, s.penetration_m, s.penetration_bones)
         } else {
             m
         }
@@ -303,6 +307,7 @@ fn summarize(
         partner_k_stiff: script.actors[1].k_stiff,
         max_penetration_m: pen,
         max_penetration_at_s: pen_at,
+        max_penetration_bones: pen_bones,
         probes,
         winner,
         events,
