@@ -52,8 +52,8 @@ pub fn run(args: &ProbeArgs) -> Result<(), CliError> {
             print_report(&report, *json)
         }
         ProbeSource::Bvh { file, scale, json } => {
-            let report = pliant_input::probe::bvh(file, *scale)
-                .map_err(|e| CliError::unusable(format!("{}: {e}", file.display())))?;
+            // The error names the file already.
+            let report = pliant_input::probe::bvh(file, *scale).map_err(CliError::unusable)?;
             print_report(&report, *json)
         }
     }

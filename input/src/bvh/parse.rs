@@ -68,35 +68,63 @@ pub struct Bvh {
     values: Vec<f32>,
 }
 
-/// A cursor over whitespace-separated tokens that knows their line numbers.
+/// A cursor over whitespace-separated tokens that knows their line numbers. It scans the
+/// text lazily: collecting every token first needed about 15× the file's size.
 struct Tokens<'a> {
-    tokens: Vec<(usize, &'a str)>,
-    at: usize,
+    rest: &'a str,
+    /// Line of the scan position in `rest`.
+    line: usize,
+    peeked: Option<(usize, &'a str)>,
+    /// Line of the last token taken (where "the file ends" is reported).
+    last_line: usize,
 }
 
 impl<'a> Tokens<'a> {
     fn new(text: &'a str) -> Self {
-        let tokens = text
-            .lines()
-            .enumerate()
-            .flat_map(|(i, line)| line.split_whitespace().map(move |t| (i + 1, t)))
-            .collect();
-        Self { tokens, at: 0 }
+        Self {
+            rest: text,
+            line: 1,
+            peeked: None,
+            last_line: 1,
+        }
     }
 
-    fn line(&self) -> usize {
-        self.tokens
-            .get(self.at)
-            .or_else(|| self.tokens.last())
-            .map(|t| t.0)
-            .unwrap_or(1)
+    fn scan(&mut self) -> Option<(usize, &'a str)> {
+        let start = self.rest.find(|c: char| {
+            if c == '\n' {
+                self.line += 1;
+            }
+            !c.is_whitespace()
+        })?;
+        let rest = &self.rest[start..];
+        let end = rest.find(char::is_whitespace).unwrap_or(rest.len());
+        self.rest = &rest[end..];
+        Some((self.line, &rest[..end]))
     }
 
-    fn peek(&self) -> Option<&'a str> {
-        self.tokens.get(self.at).map(|t| t.1)
+    fn peek_token(&mut self) -> Option<(usize, &'a str)> {
+        if self.peeked.is_none() {
+            self.peeked = self.scan();
+        }
+        self.peeked
     }
 
-    fn error(&self, kind: BvhErrorKind) -> BvhError {
+    fn line(&mut self) -> usize {
+        self.peek_token().map_or(self.last_line, |t| t.0)
+    }
+
+    fn peek(&mut self) -> Option<&'a str> {
+        self.peek_token().map(|t| t.1)
+    }
+
+    fn take(&mut self) -> Option<(usize, &'a str)> {
+        let token = self.peek_token()?;
+        self.peeked = None;
+        self.last_line = token.0;
+        Some(token)
+    }
+
+    fn error(&mut self, kind: BvhErrorKind) -> BvhError {
         BvhError {
             line: self.line(),
             kind,
@@ -104,13 +132,12 @@ impl<'a> Tokens<'a> {
     }
 
     fn next(&mut self, expected: &str) -> Result<&'a str, BvhError> {
-        let token = self.peek().ok_or_else(|| {
-            self.error(BvhErrorKind::UnexpectedEnd {
+        match self.take() {
+            Some((_, token)) => Ok(token),
+            None => Err(self.error(BvhErrorKind::UnexpectedEnd {
                 expected: expected.into(),
-            })
-        })?;
-        self.at += 1;
-        Ok(token)
+            })),
+        }
     }
 
     fn expect(&mut self, keyword: &str) -> Result<(), BvhError> {
@@ -123,7 +150,7 @@ impl<'a> Tokens<'a> {
                 line,
                 kind: BvhErrorKind::Expected {
                     expected: keyword.into(),
-                    found: token.into(),
+                    found: shown(token),
                 },
             })
         }
@@ -135,7 +162,7 @@ impl<'a> Tokens<'a> {
         parse_number(token).ok_or(BvhError {
             line,
             kind: BvhErrorKind::BadNumber {
-                token: token.into(),
+                token: shown(token),
             },
         })
     }
@@ -144,20 +171,35 @@ impl<'a> Tokens<'a> {
     fn name(&mut self) -> Result<String, BvhError> {
         let line = self.line();
         let mut parts = Vec::new();
-        while let Some(&(l, t)) = self.tokens.get(self.at) {
+        while let Some((l, t)) = self.peek_token() {
             if l != line || t == "{" {
                 break;
             }
             parts.push(t);
-            self.at += 1;
+            self.take();
         }
         if parts.is_empty() {
+            let found = shown(self.peek().unwrap_or("end of file"));
             return Err(self.error(BvhErrorKind::Expected {
                 expected: "a joint name".into(),
-                found: self.peek().unwrap_or("end of file").into(),
+                found,
             }));
         }
         Ok(parts.join(" "))
+    }
+}
+
+/// Largest offset or channel value accepted, in file units (centimetres or degrees in
+/// practice): beyond it no body is plausible and IK would only see infinities.
+const MAX_VALUE: f32 = 1.0e6;
+
+/// A token as an error quotes it: at most 40 characters (a 5 MB token must not come back
+/// whole).
+fn shown(token: &str) -> String {
+    if token.chars().count() <= 40 {
+        token.to_string()
+    } else {
+        format!("{}…", token.chars().take(40).collect::<String>())
     }
 }
 
@@ -205,7 +247,7 @@ impl Bvh {
                 )),
             });
         }
-        let values = parse_frames(&tokens, declared, channel_count)?;
+        let values = parse_frames(&mut tokens, declared, channel_count)?;
         Ok(Bvh {
             joints,
             frame_time,
@@ -312,11 +354,20 @@ fn parse_joint(
     let name = tokens.name()?;
     tokens.expect("{")?;
     tokens.expect("OFFSET")?;
+    let offset_line = tokens.line();
     let offset = Vec3::new(
         tokens.number("OFFSET x")?,
         tokens.number("OFFSET y")?,
         tokens.number("OFFSET z")?,
     );
+    if offset.abs().max_element() > MAX_VALUE {
+        return Err(BvhError {
+            line: offset_line,
+            kind: BvhErrorKind::Structure(format!(
+                "OFFSET {offset} is not a plausible bone (at most {MAX_VALUE:e} units)"
+            )),
+        });
+    }
     let mut channels = Vec::new();
     if tokens
         .peek()
@@ -342,7 +393,7 @@ fn parse_joint(
                 kind: BvhErrorKind::ChannelCount {
                     declared,
                     listed,
-                    found: token.into(),
+                    found: shown(token),
                 },
             })?;
             if channels.contains(&channel) {
@@ -395,7 +446,7 @@ fn parse_joint(
                 line,
                 kind: BvhErrorKind::Expected {
                     expected: "JOINT, End Site or }".into(),
-                    found: token.into(),
+                    found: shown(token),
                 },
             });
         }
@@ -404,28 +455,31 @@ fn parse_joint(
 
 /// Reads the frame lines after `Frame Time:`; one line per frame.
 fn parse_frames(
-    tokens: &Tokens<'_>,
+    tokens: &mut Tokens<'_>,
     declared: usize,
     channel_count: usize,
 ) -> Result<Vec<f32>, BvhError> {
-    let rest = &tokens.tokens[tokens.at..];
-    // Frames are line-based: group the remaining tokens by line.
-    let mut values = Vec::with_capacity(rest.len().min(declared.saturating_mul(channel_count)));
+    // Frames are line-based: group the remaining tokens by line. A value takes at least two
+    // bytes of text, which bounds what a lying `Frames:` count can reserve.
+    let room = tokens.rest.len() / 2 + 1;
+    let mut values = Vec::with_capacity(room.min(declared.saturating_mul(channel_count)));
     let mut frame = 0;
-    let mut i = 0;
-    while i < rest.len() {
-        let line = rest[i].0;
+    while let Some((line, _)) = tokens.peek_token() {
         let start = values.len();
-        while i < rest.len() && rest[i].0 == line {
-            let token = rest[i].1;
-            let v = parse_number(token).ok_or(BvhError {
-                line,
-                kind: BvhErrorKind::BadNumber {
-                    token: token.into(),
-                },
-            })?;
+        while let Some((l, token)) = tokens.peek_token() {
+            if l != line {
+                break;
+            }
+            let v = parse_number(token)
+                .filter(|v| v.abs() <= MAX_VALUE)
+                .ok_or(BvhError {
+                    line,
+                    kind: BvhErrorKind::BadNumber {
+                        token: shown(token),
+                    },
+                })?;
             values.push(v);
-            i += 1;
+            tokens.take();
         }
         if frame >= declared {
             return Err(BvhError {
@@ -448,7 +502,7 @@ fn parse_frames(
     }
     if frame < declared && channel_count > 0 {
         return Err(BvhError {
-            line: tokens.tokens.last().map(|t| t.0).unwrap_or(1),
+            line: tokens.last_line,
             kind: BvhErrorKind::MissingFrames {
                 declared,
                 found: frame,
@@ -485,6 +539,20 @@ Frame Time: 0.5
 0 1 0 0 0 0 0 0 0
 5 1 0 90 0 0 0 0 90
 ";
+
+    #[test]
+    fn absurd_values_and_huge_tokens_are_refused_briefly() {
+        let huge_offset = SMALL.replacen("OFFSET 1 0 0", "OFFSET 1e30 0 0", 1);
+        let e = Bvh::parse(&huge_offset).expect_err("absurd offset");
+        assert!(e.to_string().contains("plausible"), "{e}");
+        let huge_value = SMALL.replacen("5 1 0 90", "5 1e20 0 90", 1);
+        assert!(Bvh::parse(&huge_value).is_err());
+        let token = "7".repeat(5_000_000) + "x";
+        let e = Bvh::parse(&SMALL.replacen("5 1 0 90", &format!("5 {token} 0 90"), 1))
+            .expect_err("bad token");
+        assert!(e.to_string().len() < 200, "{} bytes", e.to_string().len());
+        assert_eq!(e.line, 20);
+    }
 
     #[test]
     fn small_file_parses_with_names_channels_and_order() {
