@@ -25,6 +25,7 @@
 #![cfg_attr(test, allow(clippy::unwrap_used))]
 
 pub mod background;
+pub mod body_bounds;
 pub mod camera;
 pub mod debug_overlay;
 pub mod device;
@@ -50,7 +51,8 @@ pub mod texture;
 mod timing;
 
 pub use background::Background;
-pub use camera::{Camera, CameraFraming};
+pub use body_bounds::{Aabb, BodyBounds, PosedBounds};
+pub use camera::{Camera, CameraFraming, CameraView};
 pub use debug_overlay::DebugOverlay;
 pub use device::GpuContext;
 pub use error::RenderError;

@@ -397,6 +397,17 @@ impl PliantApp {
         for notice in self.runtime.drain_notices() {
             self.message(notice);
         }
+        // After a sim crash the runtime fell back to other avatars: stop remembering the
+        // file that crashed as the one to load next time.
+        if let Some(paths) = self.runtime.take_restarted_avatars() {
+            self.settings.avatar.path = paths.first().cloned().flatten();
+            match (paths.get(1), self.settings.second_avatar.as_mut()) {
+                (Some(path), Some(second)) => second.path = path.clone(),
+                (None, _) => self.settings.second_avatar = None,
+                (Some(_), None) => {}
+            }
+            self.mark_dirty();
+        }
         for result in self.jobs.drain() {
             self.job_done(result);
         }
