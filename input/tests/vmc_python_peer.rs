@@ -17,8 +17,16 @@ use pliant_input::{Liveness, TrackingSource};
 const FRAMES: usize = 30;
 const GARBAGE: usize = 1000;
 
+/// The Python with python-osc: `$PLIANT_PYTHON` (`.ci/run` points it at its virtual
+/// environment, since Debian's system Python refuses `pip install`), else `python3`.
+fn python() -> std::ffi::OsString {
+    std::env::var_os("PLIANT_PYTHON")
+        .filter(|p| !p.is_empty())
+        .unwrap_or_else(|| "python3".into())
+}
+
 fn python_osc_available() -> bool {
-    Command::new("python3")
+    Command::new(python())
         .args(["-c", "import pythonosc"])
         .output()
         .is_ok_and(|o| o.status.success())
@@ -41,7 +49,7 @@ fn python_osc_performer_is_decoded_in_our_world() {
     if !require(
         python_osc_available(),
         test,
-        "python3 with python-osc (pip install python-osc)",
+        "python3 with python-osc (a venv with python-osc; PLIANT_PYTHON names its python)",
     ) {
         return;
     }
@@ -53,7 +61,7 @@ fn python_osc_performer_is_decoded_in_our_world() {
     let log = std::env::temp_dir().join(format!("pliant-input-peer-{}.vmclog", std::process::id()));
     receiver.start_recording(&log).expect("recording starts");
 
-    let output = Command::new("python3")
+    let output = Command::new(python())
         .arg(peer_script())
         .args(["--port", &receiver.local_addr().port().to_string()])
         .args([

@@ -1,10 +1,12 @@
 //! HID devices through hidapi: enumeration, pure report decoders (DualShock 4, DualSense,
 //! PS VR, Rift), a complementary filter for IMU orientation, the pure per-device decode
-//! state ([`HidTrack`]: triggers, buttons, head or pad orientation), and a reading thread
-//! that reports a device that disappears instead of failing.
+//! state ([`HidTrack`]: triggers, buttons, head or pad orientation), a reading thread
+//! that reports a device that disappears instead of failing, and rumble output reports
+//! ([`rumble`]).
 //!
-//! hidapi is built with `linux-native-basic-udev` (pure Rust, no system libudev). Opening
-//! `/dev/hidraw*` needs read permission (a udev rule or root).
+//! hidapi's backend is chosen per OS in `Cargo.toml` (on Linux `linux-native-basic-udev`:
+//! pure Rust, no system libudev). Opening `/dev/hidraw*` needs read and write permission
+//! (a udev rule or root).
 
 pub mod ds4;
 pub mod dualsense;
@@ -13,12 +15,16 @@ pub mod filter;
 pub mod gamepad;
 pub mod psvr;
 pub mod rift;
+pub mod rumble;
 pub mod source;
 pub mod track;
 
 pub use enumerate::{DeviceModel, HidDeviceInfo, classify, list_devices};
 pub use filter::{ComplementaryFilter, ImuSample};
 pub use gamepad::{PadButtons, PadReportKind, PadState};
+pub use rumble::{
+    Motors, PadRumble, ReportWriter, Rumble, RumblePad, open_rumble, rumble_pad, rumble_report,
+};
 pub use source::{HidSource, HidStatus, ReportReader};
 pub use track::{HidTrack, NEUTRAL_HEAD_IN_WORLD, WORLD_FROM_DEVICE_AXES};
 
