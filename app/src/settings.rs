@@ -1,8 +1,11 @@
 //! What the app remembers between runs: one serde struct written as TOML to the user's
-//! config folder (`$XDG_CONFIG_HOME/pliant/settings.toml`, else
-//! `~/.config/pliant/settings.toml`), atomically (a temporary file renamed over the old one),
-//! so a crash mid-write never leaves a half-written file. Runtime handles (GPU, sockets,
-//! threads) live elsewhere; this is data only.
+//! config folder (the OS's, from the `directories` crate: `~/.config/pliant/` on Linux,
+//! `%APPDATA%\pliant\config\` on Windows, `~/Library/Application Support/pliant/` on
+//! macOS), atomically (a temporary file renamed over the old one), so a crash mid-write never
+//! leaves a half-written file. A file that does not parse is never written over: it is
+//! renamed to `settings.toml.bad-<UTC time>` and the app starts from the defaults
+//! ([`Settings::load_keeping_bad`]). Runtime handles (GPU, sockets, threads) live elsewhere;
+//! this is data only.
 
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -13,7 +16,11 @@ use serde::{Deserialize, Serialize};
 
 use crate::api::{ApiConfig, ThrowFrom, UserItemSpec};
 
+mod keep_bad;
 mod validate;
+
+use keep_bad::bad_copy_path;
+pub use keep_bad::{LoadOutcome, SettingsProblem};
 
 /// Environment variable that overrides the settings file's path (tests, portable installs).
 pub const SETTINGS_PATH_VAR: &str = "PLIANT_SETTINGS";
@@ -39,6 +46,12 @@ pub enum SettingsError {
         path: PathBuf,
         /// The TOML error.
         source: toml::de::Error,
+    },
+    /// The file is not UTF-8 text (so not TOML either).
+    #[error("settings file {path} is not text (invalid UTF-8)")]
+    NotText {
+        /// The file.
+        path: PathBuf,
     },
     /// The settings could not be turned into TOML.
     #[error("cannot write settings: {0}")]
@@ -81,8 +94,113 @@ pub struct StreamSettings {
     pub background: BackgroundSetting,
     /// Draw the k_stiff meter.
     pub meter: bool,
-    /// Open the stream window at start.
+    /// Open the stream window at start (on by default, so OBS's window capture finds it
+    /// after every restart).
     pub open_at_start: bool,
+    /// The camera in use.
+    pub camera: CameraShot,
+    /// Saved cameras, recalled with Ctrl+1..4 or the API (at most [`CAMERA_SLOTS`]).
+    pub camera_slots: Vec<CameraSlot>,
+}
+
+/// A saved camera slot (TOML has no null, so an empty slot is a table without `shot`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct CameraSlot {
+    /// The camera saved there.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub shot: Option<CameraShot>,
+}
+
+impl StreamSettings {
+    /// The camera saved in slot `slot` (0-based), if any.
+    pub fn camera_slot(&self, slot: usize) -> Option<CameraShot> {
+        self.camera_slots.get(slot).and_then(|s| s.shot)
+    }
+
+    /// Saves `shot` in slot `slot` (0-based); false for a slot past [`CAMERA_SLOTS`].
+    pub fn store_camera_slot(&mut self, slot: usize, shot: CameraShot) -> bool {
+        if slot >= CAMERA_SLOTS {
+            return false;
+        }
+        if self.camera_slots.len() <= slot {
+            self.camera_slots.resize(slot + 1, CameraSlot::default());
+        }
+        self.camera_slots[slot].shot = Some(shot);
+        true
+    }
+}
+
+/// How many saved camera slots there are.
+pub const CAMERA_SLOTS: usize = 4;
+
+/// A framing preset of the stream camera.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum FramingSetting {
+    /// Head to toe.
+    #[default]
+    Full,
+    /// Bust: head to hips.
+    Upper,
+    /// Head and a little of the neck.
+    Face,
+}
+
+/// One camera: a framing preset and the streamer's orbit, zoom and pan on top of it.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct CameraShot {
+    /// The preset the shot starts from.
+    pub framing: FramingSetting,
+    /// Orbit about the vertical axis, degrees (positive: from the avatar's left).
+    pub yaw_deg: f32,
+    /// Tilt, degrees (positive: from above).
+    pub pitch_deg: f32,
+    /// Magnification (1 = the preset).
+    pub zoom: f32,
+    /// Shift of the picture in fractions of its height (x right, y up).
+    pub pan: [f32; 2],
+}
+
+impl Default for CameraShot {
+    fn default() -> Self {
+        CameraShot {
+            framing: FramingSetting::Full,
+            yaw_deg: 0.0,
+            pitch_deg: 0.0,
+            zoom: 1.0,
+            pan: [0.0, 0.0],
+        }
+    }
+}
+
+/// Hit sounds and rumble.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct FeedbackSettings {
+    /// Play a sound per hit.
+    pub sounds: bool,
+    /// Master volume of the hit sounds, 0..=1.
+    pub volume: f32,
+    /// The user's sound file (WAV or OGG) per item id; others use the built-in sound.
+    pub item_sounds: std::collections::BTreeMap<String, PathBuf>,
+    /// Rumble the performer's gamepad when their avatar is hit.
+    pub rumble: bool,
+    /// Rumble strength, 0..=1 (1 = full motors for a hard hit).
+    pub rumble_strength: f32,
+}
+
+impl Default for FeedbackSettings {
+    fn default() -> Self {
+        FeedbackSettings {
+            sounds: true,
+            volume: 0.6,
+            item_sounds: std::collections::BTreeMap::new(),
+            rumble: true,
+            rumble_strength: 0.7,
+        }
+    }
 }
 
 impl Default for StreamSettings {
@@ -92,7 +210,9 @@ impl Default for StreamSettings {
             height: 1080,
             background: BackgroundSetting::default(),
             meter: true,
-            open_at_start: false,
+            open_at_start: true,
+            camera: CameraShot::default(),
+            camera_slots: Vec::new(),
         }
     }
 }
@@ -238,6 +358,8 @@ pub struct Settings {
     pub api: ApiConfig,
     /// Physics rate, Hz.
     pub sim_rate_hz: f32,
+    /// Hit sounds and rumble.
+    pub feedback: FeedbackSettings,
 }
 
 impl Default for Settings {
@@ -254,32 +376,67 @@ impl Default for Settings {
             stream: StreamSettings::default(),
             api: ApiConfig::default(),
             sim_rate_hz: 120.0,
+            feedback: FeedbackSettings::default(),
         }
     }
 }
 
 impl Settings {
-    /// The settings file: `$PLIANT_SETTINGS`, else `$XDG_CONFIG_HOME/pliant/settings.toml`,
-    /// else `~/.config/pliant/settings.toml`; `None` when no home is known.
+    /// The settings file: `$PLIANT_SETTINGS`, else `settings.toml` in the OS's config
+    /// folder for pliant (`$XDG_CONFIG_HOME/pliant/`, else `~/.config/pliant/` on Linux);
+    /// `None` when the OS knows no home folder.
     pub fn default_path() -> Option<PathBuf> {
         if let Some(path) = std::env::var_os(SETTINGS_PATH_VAR).filter(|p| !p.is_empty()) {
             return Some(PathBuf::from(path));
         }
-        let config = std::env::var_os("XDG_CONFIG_HOME")
-            .filter(|p| !p.is_empty())
-            .map(PathBuf::from)
-            .or_else(|| {
-                std::env::var_os("HOME")
-                    .filter(|p| !p.is_empty())
-                    .map(|home| PathBuf::from(home).join(".config"))
-            })?;
-        Some(config.join("pliant").join("settings.toml"))
+        let dirs = directories::ProjectDirs::from("", "", "pliant")?;
+        Some(dirs.config_dir().join("settings.toml"))
+    }
+
+    /// Reads settings from `path` like [`Settings::load`], but a file that does not parse
+    /// is renamed (byte for byte) to `settings.toml.bad-<UTC time>` and the defaults are
+    /// used, so neither this run's autosave nor anything else writes over the user's file.
+    /// A file that cannot be read at all is left where it is; autosave is then refused
+    /// (see [`LoadOutcome::may_save`]) for the same reason.
+    pub fn load_keeping_bad(path: &Path) -> LoadOutcome {
+        match Settings::load(path) {
+            Ok(settings) => LoadOutcome {
+                settings,
+                problem: None,
+                may_save: true,
+            },
+            Err(e @ (SettingsError::Parse { .. } | SettingsError::NotText { .. })) => {
+                let reason = match &e {
+                    SettingsError::Parse { source, .. } => source.message().to_owned(),
+                    _ => "not UTF-8 text".to_owned(),
+                };
+                let kept = bad_copy_path(path, std::time::SystemTime::now());
+                let problem = match std::fs::rename(path, &kept) {
+                    Ok(()) => SettingsProblem::KeptBad { kept, reason },
+                    Err(e) => SettingsProblem::Unreadable(format!(
+                        "settings file {} is not valid ({reason}) and could not be set aside: {e}",
+                        path.display(),
+                    )),
+                };
+                let may_save = matches!(problem, SettingsProblem::KeptBad { .. });
+                LoadOutcome {
+                    settings: Settings::default(),
+                    problem: Some(problem),
+                    may_save,
+                }
+            }
+            Err(e) => LoadOutcome {
+                settings: Settings::default(),
+                problem: Some(SettingsProblem::Unreadable(e.to_string())),
+                may_save: false,
+            },
+        }
     }
 
     /// Reads settings from `path`; a missing file gives the defaults.
     pub fn load(path: &Path) -> Result<Settings, SettingsError> {
-        let text = match std::fs::read_to_string(path) {
-            Ok(text) => text,
+        let bytes = match std::fs::read(path) {
+            Ok(bytes) => bytes,
             Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(Settings::default()),
             Err(source) => {
                 return Err(SettingsError::Io {
@@ -288,11 +445,13 @@ impl Settings {
                 });
             }
         };
-        let settings: Settings =
-            toml::from_str(&text).map_err(|source| SettingsError::Parse {
-                path: path.to_owned(),
-                source,
-            })?;
+        let text = String::from_utf8(bytes).map_err(|_| SettingsError::NotText {
+            path: path.to_owned(),
+        })?;
+        let settings: Settings = toml::from_str(&text).map_err(|source| SettingsError::Parse {
+            path: path.to_owned(),
+            source,
+        })?;
         let (settings, notices) = settings.validated();
         for notice in notices {
             tracing::warn!("{}: {notice}", path.display());
@@ -335,10 +494,11 @@ impl Settings {
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
 
-    fn temp_dir(name: &str) -> PathBuf {
+    /// A fresh temporary folder for one test.
+    pub(crate) fn temp_dir(name: &str) -> PathBuf {
         let dir =
             std::env::temp_dir().join(format!("pliant-settings-{name}-{}", std::process::id()));
         let _ = std::fs::remove_dir_all(&dir);
@@ -356,6 +516,17 @@ mod tests {
             path: "/tmp/bg.png".into(),
         };
         settings.gifts.from = ThrowFrom::Left;
+        let shot = CameraShot {
+            framing: FramingSetting::Face,
+            yaw_deg: 20.0,
+            ..CameraShot::default()
+        };
+        assert!(settings.stream.store_camera_slot(2, shot));
+        assert!(!settings.stream.store_camera_slot(CAMERA_SLOTS, shot));
+        settings
+            .feedback
+            .item_sounds
+            .insert("box".into(), "/tmp/thud.ogg".into());
         settings.second_avatar = Some(AvatarSettings {
             source: SourceSetting::Vmc {
                 port: 39540,

@@ -4,72 +4,18 @@
 //! `xwd` (Debian: `xvfb x11-utils x11-apps`) and a Vulkan adapter (lavapipe counts); skips
 //! without them, fails under `PLIANT_REQUIRE_ALL=1`.
 
-use std::path::{Path, PathBuf};
-use std::process::{Child, Command, Stdio};
+mod desktop_support;
+
+use std::path::PathBuf;
+use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
+use desktop_support::{Reaper, Xvfb, have, tree, window_id};
 use pliant_avatar::test_support::require;
 
 const TEST: &str = "desktop_xvfb";
 /// The chosen background: magenta, which nothing in the default avatar is.
 const KEY: [u8; 3] = [255, 0, 255];
-
-/// Kills a child we started when the test ends, however it ends.
-struct Reaper(Child);
-
-impl Drop for Reaper {
-    fn drop(&mut self) {
-        let _ = self.0.kill();
-        let _ = self.0.wait();
-    }
-}
-
-fn have(tool: &str) -> bool {
-    Command::new("sh")
-        .args(["-c", &format!("command -v {tool}")])
-        .stdout(Stdio::null())
-        .status()
-        .is_ok_and(|s| s.success())
-}
-
-fn free_display() -> Option<u32> {
-    (91..160).find(|n| {
-        !Path::new(&format!("/tmp/.X11-unix/X{n}")).exists()
-            && !Path::new(&format!("/tmp/.X{n}-lock")).exists()
-    })
-}
-
-fn tree(display: &str) -> String {
-    Command::new("xwininfo")
-        .env("LC_ALL", "C.UTF-8")
-        .args(["-display", display, "-root", "-tree"])
-        .output()
-        .map(|o| String::from_utf8_lossy(&o.stdout).into_owned())
-        .unwrap_or_default()
-}
-
-/// The window id of the first tree line naming `title` (exactly, in quotes). Non-ASCII
-/// characters may be printed escaped, so only the ASCII words of the title are required,
-/// in order, between the quotes.
-fn window_id(tree: &str, title: &str) -> Option<String> {
-    let words: Vec<&str> = title
-        .split(|c: char| !c.is_ascii_alphanumeric())
-        .filter(|w| !w.is_empty())
-        .collect();
-    tree.lines()
-        .find(|line| {
-            let Some(name) = line.split('"').nth(1) else {
-                return false;
-            };
-            let found: Vec<&str> = name
-                .split(|c: char| !c.is_ascii_alphanumeric())
-                .filter(|w| !w.is_empty() && w.chars().all(|c| c.is_ascii_alphabetic()))
-                .collect();
-            found == words
-        })
-        .and_then(|line| line.split_whitespace().next())
-        .map(str::to_owned)
-}
 
 /// An `xwd` dump as RGB rows.
 struct Shot {
@@ -129,31 +75,8 @@ fn both_windows_appear_and_the_stream_shows_the_avatar_on_the_chroma_background(
     if !require(gpu, TEST, "a Vulkan adapter (lavapipe counts)") {
         return;
     }
-    let Some(n) = free_display() else {
-        panic!("no free X display number");
-    };
-    let display = format!(":{n}");
-    let _xvfb = Reaper(
-        Command::new("Xvfb")
-            .args([
-                display.as_str(),
-                "-screen",
-                "0",
-                "1600x1000x24",
-                "-nolisten",
-                "tcp",
-            ])
-            .stdout(Stdio::null())
-            .stderr(Stdio::null())
-            .spawn()
-            .expect("Xvfb starts"),
-    );
-    let socket = PathBuf::from(format!("/tmp/.X11-unix/X{n}"));
-    let deadline = Instant::now() + Duration::from_secs(15);
-    while !socket.exists() {
-        assert!(Instant::now() < deadline, "Xvfb did not open {display}");
-        std::thread::sleep(Duration::from_millis(100));
-    }
+    let xvfb = Xvfb::start("1600x1000");
+    let display = xvfb.display.clone();
 
     let dir = std::env::temp_dir().join(format!("pliant-desktop-{}", std::process::id()));
     std::fs::create_dir_all(&dir).expect("temp dir");

@@ -9,7 +9,7 @@ use std::time::{Duration, Instant};
 use egui_kittest::Harness;
 use egui_kittest::kittest::Queryable;
 use pliant_app::gui::{GuiOptions, PliantApp, STREAM_TITLE};
-use pliant_app::settings::BackgroundSetting;
+use pliant_app::settings::{BackgroundSetting, CameraShot, FramingSetting};
 use pliant_sim::Controller;
 
 fn options(name: &str) -> GuiOptions {
@@ -20,6 +20,7 @@ fn options(name: &str) -> GuiOptions {
         api: false,
         stream_size: Some((192, 108)),
         background: Some(BackgroundSetting::Chroma { rgb: [0, 255, 0] }),
+        stream_window: Some(false),
         ..GuiOptions::default()
     }
 }
@@ -184,6 +185,102 @@ fn the_stream_window_opens_with_its_title() {
     harness.get_by_label("Close stream window").click();
     harness.run_steps(4);
     assert!(!harness.state().stream_window_open());
+}
+
+#[test]
+fn the_camera_follows_the_mouse_on_the_preview_and_slots_recall_it() {
+    let mut harness = harness("camera");
+    harness.run_steps(2);
+    let camera = |h: &Harness<'static, PliantApp>| h.state().settings().stream.camera;
+    assert_eq!(camera(&harness), CameraShot::default());
+    // Orbit: a left-button drag across the preview.
+    harness.hover_at(egui::pos2(900.0, 400.0));
+    harness.drag_at(egui::pos2(900.0, 400.0));
+    harness.run_steps(1);
+    for x in [920.0, 960.0, 1000.0] {
+        harness.hover_at(egui::pos2(x, 400.0));
+        harness.run_steps(1);
+    }
+    harness.drop_at(egui::pos2(1000.0, 400.0));
+    harness.run_steps(2);
+    let orbited = camera(&harness);
+    assert!(
+        orbited.yaw_deg < -10.0,
+        "dragging right orbits: {orbited:?}"
+    );
+    // Zoom: scrolling over the preview.
+    harness.hover_at(egui::pos2(900.0, 400.0));
+    harness.event(egui::Event::MouseWheel {
+        unit: egui::MouseWheelUnit::Point,
+        delta: egui::vec2(0.0, 120.0),
+        phase: egui::TouchPhase::Move,
+        source: egui::MouseWheelSource::Wheel,
+        modifiers: egui::Modifiers::NONE,
+    });
+    harness.run_steps(6);
+    assert!(camera(&harness).zoom > 1.05, "{:?}", camera(&harness));
+    // Store in slot 2, pick the face preset, recall slot 2 by key (the API's path is in
+    // gui_camera_api.rs, a process of its own, since its mailbox is process-wide).
+    harness.key_press_modifiers(
+        egui::Modifiers::COMMAND | egui::Modifiers::SHIFT,
+        egui::Key::Num2,
+    );
+    harness.run_steps(2);
+    let stored = camera(&harness);
+    assert_eq!(
+        harness.state().settings().stream.camera_slot(1),
+        Some(stored)
+    );
+    harness.get_by_label("Output").click();
+    harness.run_steps(2);
+    harness.get_by_label("Face").click();
+    harness.run_steps(2);
+    assert_eq!(camera(&harness).framing, FramingSetting::Face);
+    harness.key_press_modifiers(egui::Modifiers::COMMAND, egui::Key::Num2);
+    harness.run_steps(2);
+    assert_eq!(camera(&harness), stored);
+}
+
+#[test]
+fn a_settings_file_that_does_not_parse_is_kept_and_named_in_a_banner() {
+    let mut opts = options("badsettings");
+    let path = opts.settings_path.clone().expect("a path");
+    let dir = path.parent().expect("dir").to_owned();
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).expect("dir");
+    let garbage = b"[avatar\npath = 'my avatar.vrm'\n";
+    std::fs::write(&path, garbage).expect("writes");
+    opts.save_settings = true;
+    let ctx = egui::Context::default();
+    let app = PliantApp::with_context(&ctx, None, opts).expect("the app starts");
+    let mut harness = Harness::builder()
+        .with_size(egui::vec2(1280.0, 800.0))
+        .build_ui_state(|ui, app: &mut PliantApp| app.control_ui(ui), app);
+    harness.run_steps(2);
+    let banner = harness.state().banner().expect("a banner").to_owned();
+    assert!(banner.contains("settings.toml.bad-"), "{banner}");
+    assert!(
+        harness
+            .query_by_label_contains("settings.toml.bad-")
+            .is_some()
+    );
+    let kept: Vec<_> = std::fs::read_dir(&dir)
+        .expect("lists")
+        .filter_map(Result::ok)
+        .filter(|e| {
+            e.file_name()
+                .to_string_lossy()
+                .starts_with("settings.toml.bad-")
+        })
+        .collect();
+    assert_eq!(kept.len(), 1);
+    assert_eq!(std::fs::read(kept[0].path()).expect("reads"), garbage);
+    harness.get_by_label("Dismiss").click();
+    harness.run_steps(2);
+    assert!(harness.state().banner().is_none());
+    drop(harness);
+    assert_eq!(std::fs::read(kept[0].path()).expect("reads"), garbage);
+    let _ = std::fs::remove_dir_all(&dir);
 }
 
 #[test]

@@ -38,6 +38,7 @@ pub(crate) fn router(desk: Arc<Desk>) -> Router {
         .route("/api/triggers", get(list_triggers))
         .route("/api/trigger", post(activate_trigger))
         .route("/api/hits", get(recent_hits))
+        .route("/api/camera/{slot}", post(switch_camera))
         .route("/ws", get(ws::upgrade))
         .fallback(not_found)
         .method_not_allowed_fallback(method_not_allowed)
@@ -302,6 +303,25 @@ async fn activate_trigger(
 
 async fn recent_hits(State(desk): State<Arc<Desk>>) -> Json<Vec<HitEvent>> {
     Json(desk.recent_hits())
+}
+
+/// `POST /api/camera/{slot}`: the stream camera switches to saved slot 1..=4.
+async fn switch_camera(
+    slot: Result<Path<String>, PathRejection>,
+) -> Result<Response, RequestError> {
+    let Path(slot) = slot.map_err(|e| RequestError::bad_request(e.body_text()))?;
+    let slot: usize = slot
+        .parse()
+        .map_err(|_| RequestError::bad_request(format!("camera slot {slot:?} is not a number")))?;
+    crate::camera_requests::request(slot).map_err(|e| match e {
+        crate::camera_requests::CameraRequestError::NoSuchSlot(_) => {
+            RequestError::not_found(e.to_string())
+        }
+        crate::camera_requests::CameraRequestError::NoCamera => {
+            RequestError::new(StatusCode::CONFLICT, e.to_string())
+        }
+    })?;
+    Ok((StatusCode::ACCEPTED, Json(json!({ "camera_slot": slot }))).into_response())
 }
 
 pub(crate) async fn not_found(uri: Uri) -> RequestError {

@@ -3,6 +3,7 @@
 
 mod bench;
 mod eval;
+mod gui;
 mod inspect;
 mod output;
 mod probe;
@@ -18,11 +19,20 @@ pub const EXIT_UNUSABLE: u8 = 2;
 
 /// pliant: a physically reacting avatar for VTubers and VR performers.
 #[derive(Debug, Parser)]
-#[command(name = "pliant", version, about, long_about = None)]
+#[command(
+    name = "pliant",
+    version,
+    about,
+    long_about = None,
+    args_conflicts_with_subcommands = true
+)]
 pub struct Cli {
     /// What to do; without one the desktop app starts.
     #[command(subcommand)]
     pub command: Option<Command>,
+    /// The desktop app's options (only without a subcommand).
+    #[command(flatten)]
+    pub gui: gui::GuiArgs,
 }
 
 /// The subcommands.
@@ -42,9 +52,22 @@ pub enum Command {
     Serve(serve::ServeArgs),
 }
 
-/// Parses the command line and runs it; errors become one line on stderr.
+/// Parses the command line, installs logging and runs it; errors become one line on stderr.
 pub fn main() -> ExitCode {
     let cli = Cli::parse();
+    // The app and the server log to a file beside the settings too; one-shot tools only to
+    // stderr, so they never touch the user's config folder.
+    let log_file = match &cli.command {
+        None => cli
+            .gui
+            .settings
+            .clone()
+            .or_else(crate::settings::Settings::default_path),
+        Some(Command::Serve(_)) => crate::settings::Settings::default_path(),
+        Some(_) => None,
+    }
+    .map(|settings| crate::logging::log_path_beside(&settings));
+    crate::logging::init(log_file.as_deref());
     let result = match cli.command {
         Some(Command::Inspect(args)) => inspect::run(&args),
         Some(Command::Probe(args)) => probe::run(&args),
@@ -52,7 +75,10 @@ pub fn main() -> ExitCode {
         Some(Command::Eval(args)) => eval::run(&args),
         Some(Command::Render(args)) => render::run(&args),
         Some(Command::Serve(args)) => serve::run(&args),
-        None => crate::gui::run(crate::gui::GuiOptions::default()).map_err(output::CliError::from),
+        None => cli
+            .gui
+            .options()
+            .and_then(|options| crate::gui::run(options).map_err(output::CliError::from)),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -82,7 +82,8 @@ pub fn run(args: &RenderArgs) -> Result<(), CliError> {
         .map_err(|e| CliError::usage(format!("{}: {e}", args.out.display())))
 }
 
-fn parse_size(text: &str) -> Option<(u32, u32)> {
+/// `WIDTHxHEIGHT`, each 16..=8192.
+pub(super) fn parse_size(text: &str) -> Option<(u32, u32)> {
     let (w, h) = text.split_once(['x', 'X'])?;
     let w: u32 = w.trim().parse().ok()?;
     let h: u32 = h.trim().parse().ok()?;

@@ -12,64 +12,33 @@ use pliant_avatar::HumanoidBone;
 
 use super::command::{FilePurpose, UiCommand};
 use super::jobs::{JobResult, Jobs};
-use super::panels::controller_selector;
 use super::panels::{
-    AvatarPanel, GiftsPanel, InputPanel, OutputPanel, PanelCx, PhysicsPanel, ScenesPanel,
+    AvatarPanel, GiftsPanel, InputPanel, LogPanel, OutputPanel, PanelCx, PhysicsPanel, ScenesPanel,
     StatsPanel,
 };
+use super::startup::StartSettings;
+use super::status_line::{banner_ui, status_line_ui};
 use super::stream_window::StreamWindow;
+use super::tab::Tab;
+use super::top_bar::top_bar_ui;
 use super::view3d::{self, SceneView, ViewResources};
-use super::{GuiOptions, hotkeys};
+use super::{GuiOptions, camera_control, hotkeys};
 use crate::api::ThrowOrder;
+use crate::feedback::HitFeedback;
 use crate::runtime::{Command, Notice, Runtime, RuntimeOptions, Snapshot, load_avatar};
 use crate::settings::{AvatarSettings, BackgroundSetting, Settings, SourceSetting};
+use crate::source_watch::SourceWatch;
 
-/// How long a message stays in the status line.
-const MESSAGE_S: f32 = 8.0;
 /// Settings are written at most this often.
 const SAVE_EVERY: Duration = Duration::from_secs(1);
-
-/// The panel tabs.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-enum Tab {
-    Avatar,
-    Input,
-    Physics,
-    Scenes,
-    Output,
-    Gifts,
-    Stats,
-}
-
-impl Tab {
-    const ALL: [Tab; 7] = [
-        Tab::Avatar,
-        Tab::Input,
-        Tab::Physics,
-        Tab::Scenes,
-        Tab::Output,
-        Tab::Gifts,
-        Tab::Stats,
-    ];
-
-    fn label(self) -> &'static str {
-        match self {
-            Tab::Avatar => "Avatar",
-            Tab::Input => "Input",
-            Tab::Physics => "Physics",
-            Tab::Scenes => "Scenes",
-            Tab::Output => "Output",
-            Tab::Gifts => "Gifts",
-            Tab::Stats => "Stats",
-        }
-    }
-}
 
 /// The desktop app.
 pub struct PliantApp {
     settings: Settings,
     settings_path: Option<PathBuf>,
     save_settings: bool,
+    /// A problem with the settings file, shown until dismissed.
+    banner: Option<String>,
     dirty_since: Option<Instant>,
     runtime: Runtime,
     scene: SceneView,
@@ -83,10 +52,13 @@ pub struct PliantApp {
     output_panel: OutputPanel,
     gifts_panel: GiftsPanel,
     stats_panel: StatsPanel,
+    log_panel: LogPanel,
     jobs: Jobs,
     load_errors: [Option<String>; 2],
     messages: VecDeque<(Instant, Notice)>,
     gift_ready_at: Option<Instant>,
+    feedback: HitFeedback,
+    source_watch: SourceWatch,
 }
 
 impl PliantApp {
@@ -103,38 +75,10 @@ impl PliantApp {
         render_state: Option<&egui_wgpu::RenderState>,
         options: GuiOptions,
     ) -> anyhow::Result<Self> {
-        let settings_path = options
-            .settings_path
-            .clone()
-            .or_else(Settings::default_path);
+        let start = StartSettings::read(&options);
+        let settings = start.settings;
+        let settings_path = start.path;
         let mut messages = VecDeque::new();
-        let mut settings = match settings_path.as_deref().map(Settings::load).transpose() {
-            Ok(settings) => settings.unwrap_or_default(),
-            Err(e) => {
-                messages.push_back((
-                    Instant::now(),
-                    Notice::Error(format!("{e}; using defaults")),
-                ));
-                Settings::default()
-            }
-        };
-        if let Some((width, height)) = options.stream_size {
-            settings.stream.width = width;
-            settings.stream.height = height;
-        }
-        if let Some(background) = options.background.clone() {
-            settings.stream.background = background;
-        }
-        if let Some(path) = &options.avatar {
-            settings.avatar.path = Some(path.clone());
-        }
-        if let Some(port) = options.http_port {
-            settings.api.http_port = port;
-        }
-        if let Some(port) = options.tits_port {
-            settings.api.tits_port = port;
-        }
-
         let builtin = load_avatar(None).map_err(anyhow::Error::msg)?;
         let mut runtime_options = RuntimeOptions::from_settings(&settings, builtin);
         if !options.api {
@@ -183,11 +127,14 @@ impl PliantApp {
         {
             messages.push_back((Instant::now(), Notice::Error(e)));
         }
-        let stream = StreamWindow::new(options.open_stream || settings.stream.open_at_start);
+        let stream = StreamWindow::new(start.open_stream);
+        let feedback = HitFeedback::new(runtime.api_handles().subscribe_hits());
+        crate::camera_requests::set_listening(true);
         Ok(PliantApp {
             settings,
             settings_path,
-            save_settings: options.save_settings,
+            save_settings: options.save_settings && start.may_save,
+            banner: start.problem.map(|p| p.to_string()),
             dirty_since: None,
             runtime,
             scene,
@@ -201,10 +148,13 @@ impl PliantApp {
             output_panel: OutputPanel::default(),
             gifts_panel: GiftsPanel::default(),
             stats_panel: StatsPanel,
+            log_panel: LogPanel::default(),
             jobs,
             load_errors: [None, None],
             messages,
             gift_ready_at: None,
+            feedback,
+            source_watch: SourceWatch::default(),
         })
     }
 
@@ -216,6 +166,11 @@ impl PliantApp {
     /// The settings as edited so far.
     pub fn settings(&self) -> &Settings {
         &self.settings
+    }
+
+    /// The settings-file banner, while shown.
+    pub fn banner(&self) -> Option<&str> {
+        self.banner.as_deref()
     }
 
     /// Whether the stream window is open.
@@ -238,13 +193,31 @@ impl PliantApp {
         let ctx = ui.ctx().clone();
         self.collect_background_work(&ctx);
         let snapshot = self.runtime.snapshot();
+        self.poll_feedback(snapshot.as_deref());
+        if let Some(s) = &snapshot {
+            self.source_watch.observe_snapshot(s);
+        }
         let mut out = Vec::new();
         egui::Panel::top("top-bar").show(ui, |ui| {
-            self.top_bar_ui(ui, snapshot.as_deref(), &mut out);
+            let contacts = [self.feedback.contact(0), self.feedback.contact(1)];
+            top_bar_ui(
+                ui,
+                &mut self.settings,
+                snapshot.as_deref(),
+                self.stream.open,
+                contacts,
+                &mut out,
+            );
         });
         egui::Panel::bottom("status-line").show(ui, |ui| {
-            self.status_ui(ui, snapshot.as_deref());
+            let loading = self.jobs.loading.iter().any(|l| *l);
+            status_line_ui(ui, loading, snapshot.as_deref(), &mut self.messages);
         });
+        if let Some(text) = &self.banner
+            && banner_ui(ui, text)
+        {
+            self.banner = None;
+        }
         egui::Panel::left("panels")
             .default_size(380.0)
             .resizable(true)
@@ -262,68 +235,25 @@ impl PliantApp {
         egui::CentralPanel::default_margins().show(ui, |ui| {
             let rect = ui.available_rect_before_wrap();
             view3d::show(ui, rect, &self.scene, self.has_gpu);
+            let shot = &self.settings.stream.camera;
+            if let Some(shot) = camera_control::preview_input(ui, rect, shot) {
+                out.push(UiCommand::SetCamera(shot));
+            }
         });
-        self.stream.show(&ctx, &self.scene, self.has_gpu);
+        if self.stream.show(&ctx, &self.scene, self.has_gpu) {
+            // Closed with its own close button: remembered like the toolbar button.
+            out.push(UiCommand::ShowStreamWindow(false));
+        }
         out.extend(hotkeys::commands(&ctx, self.settings.auto_blink));
+        out.extend(camera_control::slot_hotkeys(&ctx));
+        if let Some(slot) = crate::camera_requests::take() {
+            out.push(UiCommand::RecallCameraSlot(slot));
+        }
         for command in out {
             self.run_command(command);
         }
         self.save_if_due(false);
         ctx.request_repaint();
-    }
-
-    fn top_bar_ui(
-        &mut self,
-        ui: &mut egui::Ui,
-        snapshot: Option<&Snapshot>,
-        out: &mut Vec<UiCommand>,
-    ) {
-        ui.horizontal_wrapped(|ui| {
-            ui.strong("pliant");
-            ui.separator();
-            let current = self.settings.avatar.controller;
-            if let Some(controller) = controller_selector(ui, current) {
-                self.settings.avatar.controller = controller;
-                out.push(Command::SetController(0, controller).into());
-                out.push(UiCommand::SaveSettings);
-            }
-            let mut compare = self.settings.compare;
-            if ui
-                .checkbox(&mut compare, "Side by side with ONEWAY")
-                .changed()
-            {
-                self.settings.compare = compare;
-                out.push(Command::SetCompare(compare).into());
-                out.push(UiCommand::SaveSettings);
-            }
-            ui.separator();
-            let k = snapshot
-                .and_then(|s| s.avatars.iter().find(|a| a.slot == 0 && !a.twin))
-                .map_or(self.settings.avatar.sim.k_stiff, |a| a.k_stiff);
-            if ui.button("Softer").clicked() {
-                out.push(Command::NudgeKStiff(0, -1.0).into());
-            }
-            ui.label(format!("k_stiff {k:.1}"));
-            if ui.button("Stiffer").clicked() {
-                out.push(Command::NudgeKStiff(0, 1.0).into());
-            }
-            ui.separator();
-            if ui.button("Drop gift").clicked() {
-                out.push(UiCommand::DropGift);
-            }
-            if ui.button("Clear gifts").clicked() {
-                out.push(Command::ClearGifts.into());
-            }
-            ui.separator();
-            let label = if self.stream.open {
-                "Close stream window"
-            } else {
-                "Open stream window"
-            };
-            if ui.button(label).clicked() {
-                out.push(UiCommand::ShowStreamWindow(!self.stream.open));
-            }
-        });
     }
 
     fn panel_ui(
@@ -351,38 +281,33 @@ impl PliantApp {
             Tab::Output => self.output_panel.ui(ui, &mut cx, self.stream.open),
             Tab::Gifts => self.gifts_panel.ui(ui, &mut cx),
             Tab::Stats => self.stats_panel.ui(ui, &mut cx),
+            Tab::Log => {
+                let log_file = self
+                    .settings_path
+                    .as_deref()
+                    .map(crate::logging::log_path_beside);
+                self.log_panel.ui(ui, log_file.as_deref());
+            }
         }
     }
 
-    fn status_ui(&mut self, ui: &mut egui::Ui, snapshot: Option<&Snapshot>) {
-        ui.horizontal(|ui| {
-            if self.jobs.loading.iter().any(|l| *l) {
-                ui.spinner();
-                ui.label("Loading avatar…");
-                ui.separator();
-            }
-            if let Some(s) = snapshot {
-                ui.label(format!(
-                    "latency {:.1} ms · sim {:.0} Hz · {} objects · {} hits",
-                    s.stats.latency_ms, s.stats.measured_rate_hz, s.stats.objects, s.stats.hits
-                ));
-                ui.separator();
-            }
-            let now = Instant::now();
-            self.messages
-                .retain(|(at, _)| now.duration_since(*at).as_secs_f32() < MESSAGE_S);
-            match self.messages.back() {
-                Some((_, Notice::Error(text))) => {
-                    ui.colored_label(egui::Color32::from_rgb(230, 80, 80), text);
-                }
-                Some((_, Notice::Info(text))) => {
-                    ui.label(text);
-                }
-                None => {
-                    ui.weak(hotkeys::HELP);
-                }
-            }
-        });
+    fn poll_feedback(&mut self, snapshot: Option<&Snapshot>) {
+        let sources = [
+            Some(&self.settings.avatar.source),
+            self.settings.second_avatar.as_ref().map(|a| &a.source),
+        ];
+        let catalogue = self.runtime.catalogue();
+        for text in self
+            .feedback
+            .poll(&self.settings.feedback, sources, snapshot, &catalogue)
+        {
+            self.message(Notice::Error(text));
+        }
+    }
+
+    /// The hit feedback (sounds, rumble, contact levels).
+    pub fn feedback(&self) -> &HitFeedback {
+        &self.feedback
     }
 
     fn message(&mut self, notice: Notice) {
@@ -485,6 +410,11 @@ impl PliantApp {
             }
             FilePurpose::RecordTo(slot) => self.runtime.send(Command::StartRecording(slot, path)),
             FilePurpose::ItemPicture => self.gifts_panel.set_picture(path),
+            FilePurpose::ItemSound => {
+                let item = self.settings.gifts.item.clone();
+                self.settings.feedback.item_sounds.insert(item, path);
+                self.mark_dirty();
+            }
             FilePurpose::Background => {
                 self.settings.stream.background = BackgroundSetting::Image { path };
                 self.run_command(UiCommand::StreamSettingsChanged);
@@ -547,7 +477,13 @@ impl PliantApp {
                 }
                 Err(e) => self.message(Notice::Error(format!("cannot add the item: {e}"))),
             },
-            UiCommand::ShowStreamWindow(open) => self.stream.open = open,
+            UiCommand::ShowStreamWindow(open) => {
+                self.stream.open = open;
+                if self.settings.stream.open_at_start != open {
+                    self.settings.stream.open_at_start = open;
+                    self.mark_dirty();
+                }
+            }
             UiCommand::StreamSettingsChanged => {
                 self.scene.set_stream_settings(self.settings.stream.clone());
             }
@@ -559,7 +495,25 @@ impl PliantApp {
                 }
             }
             UiCommand::SaveSettings => self.mark_dirty(),
+            UiCommand::SetCamera(shot) => self.set_camera(shot),
+            UiCommand::RecallCameraSlot(slot) => match self.settings.stream.camera_slot(slot) {
+                Some(shot) => self.set_camera(shot),
+                None => self.message(Notice::Info(format!("camera slot {} is empty", slot + 1))),
+            },
+            UiCommand::StoreCameraSlot(slot) => {
+                let shot = self.settings.stream.camera;
+                if self.settings.stream.store_camera_slot(slot, shot) {
+                    self.message(Notice::Info(format!("camera saved in slot {}", slot + 1)));
+                    self.mark_dirty();
+                }
+            }
         }
+    }
+
+    fn set_camera(&mut self, shot: crate::settings::CameraShot) {
+        self.settings.stream.camera = shot;
+        self.scene.set_stream_settings(self.settings.stream.clone());
+        self.mark_dirty();
     }
 
     fn drop_gift(&mut self) {
@@ -622,6 +576,7 @@ impl eframe::App for PliantApp {
 
 impl Drop for PliantApp {
     fn drop(&mut self) {
+        crate::camera_requests::set_listening(false);
         self.save_if_due(true);
     }
 }

@@ -23,6 +23,8 @@ pub enum FilePurpose {
     ItemPicture,
     /// The stream background picture.
     Background,
+    /// A hit sound (WAV/OGG) for the item the gift button drops.
+    ItemSound,
 }
 
 /// A request from the control window.
@@ -49,6 +51,12 @@ pub enum UiCommand {
     RestartApi,
     /// Settings changed; save them soon.
     SaveSettings,
+    /// Use this stream camera.
+    SetCamera(crate::settings::CameraShot),
+    /// Switch to a saved camera slot (0-based; an empty slot is ignored).
+    RecallCameraSlot(usize),
+    /// Save the current camera in a slot (0-based).
+    StoreCameraSlot(usize),
 }
 
 impl From<Command> for UiCommand {

@@ -14,7 +14,8 @@ pub const EXPRESSION_KEYS: [(egui::Key, &str); 5] = [
 
 /// The shortcuts, for the help text.
 pub const HELP: &str = "Space drop gift · C clear · M toggle ONEWAY/PLIANT · Up/Down k_stiff · \
-                        1–5 expressions · B blink on/off";
+                        1–5 expressions · B blink on/off · Ctrl+1–4 camera slot \
+                        (Ctrl+Shift saves)";
 
 /// The commands the keys pressed this frame ask for; `auto_blink` is the current setting.
 pub fn commands(ctx: &egui::Context, auto_blink: bool) -> Vec<UiCommand> {
@@ -42,8 +43,9 @@ pub fn commands(ctx: &egui::Context, auto_blink: bool) -> Vec<UiCommand> {
         if pressed(egui::Key::B) {
             out.push(Command::SetAutoBlink(!auto_blink).into());
         }
+        // Ctrl+digit belongs to the camera slots.
         for (key, name) in EXPRESSION_KEYS {
-            if pressed(key) {
+            if pressed(key) && !input.modifiers.command {
                 out.push(Command::ToggleExpression(0, name.to_owned()).into());
             }
         }

@@ -151,6 +151,9 @@ fn run_dialog(purpose: FilePurpose) -> Result<Option<PathBuf>, String> {
         FilePurpose::ItemPicture | FilePurpose::Background => dialog
             .set_title("Choose a picture")
             .add_filter("Pictures", &["png", "jpg", "jpeg"]),
+        FilePurpose::ItemSound => dialog
+            .set_title("Choose a hit sound")
+            .add_filter("Sounds", &["wav", "ogg"]),
     };
     let picked = runtime.block_on(async move {
         match purpose {

@@ -4,11 +4,16 @@
 //! handles (GPU, sockets, threads) live in [`PliantApp`] beside it.
 
 mod app;
+mod camera_control;
 pub mod command;
 mod hotkeys;
 mod jobs;
 pub mod panels;
+mod startup;
+mod status_line;
 mod stream_window;
+mod tab;
+mod top_bar;
 mod view3d;
 
 pub use app::PliantApp;
@@ -42,8 +47,9 @@ pub struct GuiOptions {
     pub stream_size: Option<(u32, u32)>,
     /// Override of the stream background.
     pub background: Option<BackgroundSetting>,
-    /// Open the stream window at start.
-    pub open_stream: bool,
+    /// Open (`Some(true)`) or keep closed (`Some(false)`) the stream window at start, this
+    /// run only; `None` = the remembered choice (`stream.open_at_start`).
+    pub stream_window: Option<bool>,
 }
 
 impl Default for GuiOptions {
@@ -57,7 +63,7 @@ impl Default for GuiOptions {
             avatar: None,
             stream_size: None,
             background: None,
-            open_stream: false,
+            stream_window: None,
         }
     }
 }

@@ -16,14 +16,17 @@ use glam::{Mat4, Vec2, Vec3, Vec4};
 use pliant_avatar::{Avatar, HumanoidBone};
 use pliant_input::SourceClock;
 use pliant_render::{
-    AvatarFrame, Background, Camera, CameraFraming, FrameData, GiftObject, GiftShape as DrawShape,
-    ItemTextureId, MeterConfig, ModelId, Renderer,
+    AvatarFrame, Background, BodyBounds, Camera, CameraFraming, CameraView, FrameData, GiftObject,
+    GiftShape as DrawShape, ItemTextureId, MeterConfig, ModelId, PosedBounds, Renderer,
 };
 
 use self::springs::SpringBones;
 use crate::api::GiftShape;
 use crate::runtime::{LatencyProbe, SnapshotCell};
-use crate::settings::{BackgroundSetting, StreamSettings};
+use crate::settings::{BackgroundSetting, CameraShot, FramingSetting, StreamSettings};
+
+/// Mesh bounds by drawn body (slot, twin, model generation).
+type BoundsCache = HashMap<(usize, bool, u64), Arc<BodyBounds>>;
 
 /// One avatar to draw.
 pub(crate) struct AvatarDraw {
@@ -69,6 +72,8 @@ pub(crate) struct SceneView {
     started: Instant,
     /// Shared by every window's view of the scene: the chains step once per view time.
     springs: Arc<Mutex<SpringBones>>,
+    /// Mesh bounds per drawn body (measured once per model), for the camera.
+    bounds: Arc<Mutex<BoundsCache>>,
 }
 
 impl SceneView {
@@ -85,6 +90,7 @@ impl SceneView {
             stream: Arc::new(Mutex::new(stream)),
             started: Instant::now(),
             springs: Arc::default(),
+            bounds: Arc::default(),
         }
     }
 
@@ -150,7 +156,13 @@ impl SceneView {
             })
             .collect();
         let size = (stream.width.max(16), stream.height.max(16));
-        let camera = frame_everyone(&avatars, size.0 as f32 / size.1 as f32);
+        let mesh = self.posed_bounds(&avatars);
+        let camera = frame_everyone(
+            &avatars,
+            mesh.as_ref(),
+            &stream.camera,
+            size.0 as f32 / size.1 as f32,
+        );
         let (background, background_image) = match &stream.background {
             BackgroundSetting::Transparent => (Background::Transparent, None),
             BackgroundSetting::Chroma { rgb } => (Background::Chroma(*rgb), None),
@@ -171,12 +183,71 @@ impl SceneView {
     }
 }
 
-/// A camera from the front that fits every avatar: the framing of one avatar, measured over
-/// the union of all of them (left-side bones from the leftmost body, and so on).
-fn frame_everyone(avatars: &[AvatarDraw], aspect: f32) -> Camera {
+impl SceneView {
+    /// The union of every drawn body's posed mesh bounds (measured once per model).
+    fn posed_bounds(&self, avatars: &[AvatarDraw]) -> Option<PosedBounds> {
+        let mut cache = self.bounds.lock().unwrap_or_else(PoisonError::into_inner);
+        cache.retain(|key, _| avatars.iter().any(|a| a.key == *key));
+        let mut union: Option<PosedBounds> = None;
+        for a in avatars {
+            let bounds = cache
+                .entry(a.key)
+                .or_insert_with(|| Arc::new(BodyBounds::new(&a.model)));
+            let Some(posed) = bounds.posed(&a.node_world) else {
+                continue;
+            };
+            union = Some(match union {
+                None => posed,
+                Some(u) => PosedBounds {
+                    all: u.all.union(posed.all),
+                    head: merge(u.head, posed.head),
+                    torso: merge(u.torso, posed.torso),
+                },
+            });
+        }
+        union
+    }
+}
+
+fn merge(
+    a: Option<pliant_render::Aabb>,
+    b: Option<pliant_render::Aabb>,
+) -> Option<pliant_render::Aabb> {
+    match (a, b) {
+        (Some(a), Some(b)) => Some(a.union(b)),
+        (a, b) => a.or(b),
+    }
+}
+
+/// The render crate's framing and view of a saved camera shot.
+pub(crate) fn camera_parts(shot: &CameraShot) -> (CameraFraming, CameraView) {
+    let framing = match shot.framing {
+        FramingSetting::Full => CameraFraming::FullBody,
+        FramingSetting::Upper => CameraFraming::UpperBody,
+        FramingSetting::Face => CameraFraming::Face,
+    };
+    let view = CameraView {
+        yaw: shot.yaw_deg.to_radians(),
+        pitch: shot.pitch_deg.to_radians(),
+        zoom: shot.zoom,
+        pan: Vec2::from(shot.pan),
+    };
+    (framing, view.clamped())
+}
+
+/// The stream camera: the shot's preset framed over every drawn body (their mesh bounds
+/// together; bones for what the mesh lacks, left-side bones from the leftmost body, and so
+/// on), then the shot's orbit, zoom and pan.
+fn frame_everyone(
+    avatars: &[AvatarDraw],
+    mesh: Option<&PosedBounds>,
+    shot: &CameraShot,
+    aspect: f32,
+) -> Camera {
     if avatars.is_empty() {
         return Camera::default();
     }
+    let (framing, view) = camera_parts(shot);
     let bone_positions = |bone: HumanoidBone| -> Vec<Vec3> {
         avatars
             .iter()
@@ -189,8 +260,9 @@ fn frame_everyone(avatars: &[AvatarDraw], aspect: f32) -> Camera {
             })
             .collect()
     };
-    Camera::framing(
-        CameraFraming::FullBody,
+    Camera::frame_body(
+        framing,
+        mesh,
         |bone| {
             let points = bone_positions(bone);
             if points.is_empty() {
@@ -211,6 +283,7 @@ fn frame_everyone(avatars: &[AvatarDraw], aspect: f32) -> Camera {
         },
         aspect,
     )
+    .directed(view)
 }
 
 /// The renderer and what it has uploaded; lives in egui-wgpu's callback resources.

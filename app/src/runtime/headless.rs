@@ -157,7 +157,11 @@ pub fn serve_headless(options: ServeOptions) -> anyhow::Result<()> {
         }
     }
     let started = std::time::Instant::now();
+    let mut watch = crate::source_watch::SourceWatch::default();
     loop {
+        if let Some(snapshot) = server.runtime().snapshot() {
+            watch.observe_snapshot(&snapshot);
+        }
         for notice in server.runtime().drain_notices() {
             match notice {
                 Notice::Info(text) => tracing::info!("{text}"),

@@ -2,16 +2,20 @@
 //! draws it and pushes [`UiCommand`]s; none changes the simulation directly.
 
 mod avatar;
+mod feedback;
 mod gifts;
 mod input;
+mod log;
 mod output;
 mod physics;
 mod scenes;
 mod stats;
 
 pub use avatar::AvatarPanel;
+pub use feedback::{contact_indicator_ui, feedback_ui};
 pub use gifts::GiftsPanel;
 pub use input::InputPanel;
+pub use log::LogPanel;
 pub use output::OutputPanel;
 pub use physics::{PhysicsPanel, controller_selector};
 pub use scenes::{ScenesPanel, preset_label};

@@ -120,5 +120,9 @@ impl OutputPanel {
             cx.send(UiCommand::SaveSettings);
         }
         ui.label("OBS: add a Window Capture of \"pliant — stream\" (title never changes).");
+        ui.separator();
+        crate::gui::camera_control::camera_ui(ui, cx.settings, cx.out);
+        ui.separator();
+        super::feedback_ui(ui, cx);
     }
 }

@@ -1,0 +1,88 @@
+//! The sound device: a cpal output stream on the default device whose callback runs the
+//! [`Mixer`]. No device, or one that refuses every format we offer, means silence and one
+//! warning; the app runs the same.
+
+use std::sync::{Arc, Mutex, PoisonError};
+
+use cpal::traits::{DeviceTrait as _, HostTrait as _, StreamTrait as _};
+
+use super::mixer::Mixer;
+
+/// A playing output stream (dropping it stops the sound).
+pub struct AudioOut {
+    _stream: cpal::Stream,
+    /// Frames per second of the device.
+    pub rate_hz: u32,
+}
+
+impl std::fmt::Debug for AudioOut {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("AudioOut")
+            .field("rate_hz", &self.rate_hz)
+            .finish_non_exhaustive()
+    }
+}
+
+impl AudioOut {
+    /// Opens the default output device. `mixer` is made at the device's rate by `make`.
+    pub fn open(
+        make: impl FnOnce(u32) -> Arc<Mutex<Mixer>>,
+    ) -> Result<(AudioOut, Arc<Mutex<Mixer>>), String> {
+        let host = cpal::default_host();
+        let device = host
+            .default_output_device()
+            .ok_or_else(|| "no audio output device".to_owned())?;
+        let supported = device
+            .default_output_config()
+            .map_err(|e| format!("the audio device offers no output format: {e}"))?;
+        let config: cpal::StreamConfig = supported.config();
+        let rate_hz = config.sample_rate;
+        let channels = usize::from(config.channels);
+        let mixer = make(rate_hz);
+        let shared = Arc::clone(&mixer);
+        let on_error = |e| tracing::warn!("audio stream: {e}");
+        let stream = match supported.sample_format() {
+            cpal::SampleFormat::F32 => device.build_output_stream(
+                config,
+                move |out: &mut [f32], _| {
+                    shared
+                        .lock()
+                        .unwrap_or_else(PoisonError::into_inner)
+                        .mix(out, channels);
+                },
+                on_error,
+                None,
+            ),
+            cpal::SampleFormat::I16 => {
+                let mut scratch = Vec::new();
+                device.build_output_stream(
+                    config,
+                    move |out: &mut [i16], _| {
+                        scratch.resize(out.len(), 0.0);
+                        shared
+                            .lock()
+                            .unwrap_or_else(PoisonError::into_inner)
+                            .mix(&mut scratch, channels);
+                        for (o, s) in out.iter_mut().zip(&scratch) {
+                            *o = (s * f32::from(i16::MAX)) as i16;
+                        }
+                    },
+                    on_error,
+                    None,
+                )
+            }
+            other => return Err(format!("audio sample format {other:?} is not supported")),
+        }
+        .map_err(|e| format!("cannot open the audio stream: {e}"))?;
+        stream
+            .play()
+            .map_err(|e| format!("cannot start the audio stream: {e}"))?;
+        Ok((
+            AudioOut {
+                _stream: stream,
+                rate_hz,
+            },
+            mixer,
+        ))
+    }
+}
