@@ -84,11 +84,14 @@ fn pliant(args: &[&str], env: &[(&str, &Path)]) -> Outcome {
     let start = Instant::now();
     let mut child = command.spawn().expect("runs pliant");
     let mut stderr = child.stderr.take().expect("stderr");
-    let reader = std::thread::spawn(move || {
-        let mut text = String::new();
-        let _ = stderr.read_to_string(&mut text);
-        text
-    });
+    let reader = std::thread::Builder::new()
+        .name("stderr-reader".into())
+        .spawn(move || {
+            let mut text = String::new();
+            let _ = stderr.read_to_string(&mut text);
+            text
+        })
+        .expect("reader thread");
     let status = loop {
         if let Some(status) = child.try_wait().expect("wait") {
             break Some(status);

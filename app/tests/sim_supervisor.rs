@@ -73,6 +73,10 @@ fn an_injected_crash_is_restarted_and_reported_within_2_s() {
         "{last}"
     );
     assert_eq!(server.runtime().sim_health(), SimHealth::Running);
+    // The app learns which avatar files are in use now (the GUI stops remembering the one
+    // that crashed): here the built-in one.
+    assert_eq!(server.runtime().take_restarted_avatars(), Some(vec![None]));
+    assert_eq!(server.runtime().take_restarted_avatars(), None, "once");
     let notices = server.runtime().drain_notices();
     assert!(
         notices

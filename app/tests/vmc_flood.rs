@@ -52,20 +52,23 @@ fn twelve_thousand_serials_keep_the_sim_above_100_hz() {
     .expect("starts");
     let http = server.http_addr().expect("API up");
     std::thread::sleep(Duration::from_millis(1500));
-    let sender = std::thread::spawn(move || {
-        let socket = UdpSocket::bind("127.0.0.1:0").expect("sender");
-        let start = Instant::now();
-        for i in 0..12_000u32 {
-            // Spread evenly over 8 s.
-            let due = Duration::from_secs_f64(f64::from(i) * 8.0 / 12_000.0);
-            if let Some(wait) = due.checked_sub(start.elapsed()) {
-                std::thread::sleep(wait);
+    let sender = std::thread::Builder::new()
+        .name("vmc-flood".into())
+        .spawn(move || {
+            let socket = UdpSocket::bind("127.0.0.1:0").expect("sender");
+            let start = Instant::now();
+            for i in 0..12_000u32 {
+                // Spread evenly over 8 s.
+                let due = Duration::from_secs_f64(f64::from(i) * 8.0 / 12_000.0);
+                if let Some(wait) = due.checked_sub(start.elapsed()) {
+                    std::thread::sleep(wait);
+                }
+                let datagram = tracker(&format!("FLOOD-{i:08}"), (i % 100) as f32 * 0.01);
+                let _ = socket.send_to(&datagram, ("127.0.0.1", port));
             }
-            let datagram = tracker(&format!("FLOOD-{i:08}"), (i % 100) as f32 * 0.01);
-            let _ = socket.send_to(&datagram, ("127.0.0.1", port));
-        }
-        start.elapsed()
-    });
+            start.elapsed()
+        })
+        .expect("sender thread");
     let mut rates = Vec::new();
     let start = Instant::now();
     while start.elapsed() < Duration::from_secs(9) {
