@@ -3,30 +3,11 @@
 use proptest::prelude::*;
 use serde_json::{Value, json};
 
-use pliant_avatar::{Avatar, LoadError, test_support::shared_file};
+use pliant_avatar::{Avatar, LoadError, test_support, test_support::shared_file};
 
 /// Packs JSON and a binary chunk into a GLB.
 fn glb(json: &Value, bin: &[u8]) -> Vec<u8> {
-    let mut text = serde_json::to_vec(json).expect("serialisable");
-    while !text.len().is_multiple_of(4) {
-        text.push(b' ');
-    }
-    let mut bin = bin.to_vec();
-    while !bin.len().is_multiple_of(4) {
-        bin.push(0);
-    }
-    let total = 12 + 8 + text.len() + 8 + bin.len();
-    let mut out = Vec::with_capacity(total);
-    out.extend(b"glTF");
-    out.extend(2u32.to_le_bytes());
-    out.extend((total as u32).to_le_bytes());
-    out.extend((text.len() as u32).to_le_bytes());
-    out.extend(0x4E4F_534Au32.to_le_bytes());
-    out.extend(text);
-    out.extend((bin.len() as u32).to_le_bytes());
-    out.extend(0x004E_4942u32.to_le_bytes());
-    out.extend(bin);
-    out
+    test_support::glb_from_parts(json, bin)
 }
 
 /// A minimal VRM 1.0: the 15 required bones in a T-pose and one triangle.
