@@ -12,6 +12,7 @@ use crate::error::SimError;
 use crate::kinematics::DriveTargets;
 use crate::main_drive::{DriveInput, MainDrive};
 use crate::pin;
+use crate::reflex::ReflexState;
 use crate::rig::{ColliderSetup, Rig};
 use crate::robustness::{TargetOutcome, is_blown_up, sanitize_target};
 use crate::target::{TargetSample, TargetTrack, blend_pose, mean_velocity};
@@ -55,6 +56,9 @@ pub(crate) struct AvatarSim {
     end_pose: Pose,
     end_velocity: PoseVelocity,
     pins: Vec<(usize, ImpulseJointHandle)>,
+    reflex: ReflexState,
+    /// The trunk's parts (spine to head): what the load reflex watches and stiffens.
+    trunk: Vec<bool>,
     pub counters: AvatarCounters,
 }
 
@@ -119,6 +123,11 @@ impl AvatarSim {
             config.limits.max_extrapolation_s,
         );
         let k_stiff = config.k_stiff.clamp(0.0, 100.0);
+        let trunk = model
+            .parts()
+            .iter()
+            .map(|p| crate::reflex::is_trunk(p.bone))
+            .collect();
         let mut avatar = Self {
             model,
             config,
@@ -138,6 +147,8 @@ impl AvatarSim {
             end_pose: pose,
             end_velocity: PoseVelocity::default(),
             pins,
+            reflex: ReflexState::default(),
+            trunk,
             counters: AvatarCounters::default(),
         };
         if controller == Controller::Oneway {
@@ -153,6 +164,11 @@ impl AvatarSim {
 
     pub fn k_stiff(&self) -> f32 {
         self.k_stiff
+    }
+
+    /// The load reflex's stiffening in force (1 = relaxed).
+    pub fn load_stiffening(&self) -> f32 {
+        self.reflex.stiffening()
     }
 
     /// Sets k_stiff (clamped to 0..100; NaN ignored). Returns whether it was accepted.
@@ -221,25 +237,43 @@ impl AvatarSim {
             let current = self.current.clone();
             self.rig.teleport(main, &self.model, &current, &velocities);
         }
-        if !controller.uses_feedforward() {
-            self.tracking_in_sync = false;
-        }
+        self.drive.forget();
+        // Whatever the switch, the tracking sim restarts at the input: it ran on while the
+        // controller did not use it, or (out of ONEWAY) sat at the pose it was made in.
+        self.tracking_in_sync = false;
         self.controller = controller;
     }
 
-    /// Stage 1 of a step: sample the input at `t`, step the tracking sim (PLIANT), and set
+    /// Restarts the tracking sim at the input pose and velocity at the next step (a new or
+    /// returning input source: the tracking body must not carry the old one's motion).
+    pub fn resync_tracking(&mut self) {
+        self.tracking_in_sync = false;
+    }
+
+    /// Stage 1 of a step: sample the input at the step's end `t + dt`, step the tracking sim (PLIANT), and set
     /// the main-sim drives (or the kinematic targets for ONEWAY).
     pub fn drive(&mut self, main: &mut PhysicsWorld, t: f64, dt: f32) {
-        let (pose, _) = self.track.sample_at(t);
         let (end_pose, end_velocity) = self.track.sample_at(t + f64::from(dt));
-        // The implicit PD aims at q_goal(t) + dt·ω_goal, so ω is the step's mean velocity,
-        // taken from the track's poses at both ends: then the PD aims exactly at the input
-        // pose of the step's end. (The input's own velocities come from backward differences
-        // and filters, so they lag by half an input interval or more; they are used only to
-        // extrapolate past the newest sample.)
-        let velocity = mean_velocity(&pose, &end_pose, dt);
+        // The goal of a step starts where the previous step's goal ended, so the goal path
+        // is continuous whatever the input does: a live sample that differs from what was
+        // expected (a new sample after a held one, a correction) is a change of the goal
+        // *velocity* over one step, never a jump the PDs would not see. The implicit PD aims
+        // at q_goal(t) + dt·ω_goal, so ω is the step's mean velocity between both ends: the
+        // PD aims exactly at the input pose of the step's end. (The input's own velocities
+        // come from backward differences and filters and lag by half an input interval or
+        // more; they are used only to extrapolate past the newest sample.)
+        let start = std::mem::replace(&mut self.end_pose, end_pose);
+        let resync = self.controller.uses_feedforward()
+            && (!self.tracking_in_sync || !self.tracking.is_finite());
+        let (pose, velocity) = if resync {
+            // The tracking sim restarts at the input: so does the goal path, at rest
+            // relative to the input's own motion (no one-step catch-up from stale goals).
+            (self.end_pose.clone(), end_velocity.clone())
+        } else {
+            let v = mean_velocity(&start, &self.end_pose, dt);
+            (start, v)
+        };
         self.targets = DriveTargets::from_pose(&self.model, &pose, &velocity);
-        self.end_pose = end_pose;
         self.end_velocity = end_velocity;
         match self.controller {
             Controller::Oneway => {
@@ -266,10 +300,18 @@ impl AvatarSim {
                 } else {
                     &self.weak
                 };
+                let mut stiffening = 1.0;
                 let feedforward = if self.controller == Controller::Pliant {
                     if !self.tracking_in_sync || !self.tracking.is_finite() {
                         self.tracking.reset(&self.model, &self.targets);
                         self.tracking_in_sync = true;
+                        self.reflex.relax();
+                    }
+                    if let Some(reflex) = &self.config.load_reflex {
+                        // Both bodies are at the step's start: their difference is what
+                        // contact has done.
+                        let deflection = self.tracking.deflection_of(&self.current, &self.trunk);
+                        stiffening = self.reflex.update(reflex, deflection, self.k_stiff, dt);
                     }
                     Some((
                         self.tracking.step(&self.targets),
@@ -282,6 +324,8 @@ impl AvatarSim {
                     targets: &self.targets,
                     gains,
                     k_stiff: k,
+                    stiffening,
+                    stiffened: &self.trunk,
                     root: self.config.root,
                     feedforward,
                 };
@@ -305,6 +349,12 @@ impl AvatarSim {
             self.rig.snap_joints(main, &self.model);
         }
         self.rig.transforms(main, &mut self.current);
+        if self.controller == Controller::Oneway {
+            // Kinematic: the bodies are where the input put them, however fast it moved.
+            return false;
+        }
+        self.rig
+            .limit_joint_speeds(main, &self.model, self.config.limits.max_body_joint_speed);
         let rest = PoseVelocity::default();
         let goal = DriveTargets::from_pose(&self.model, &self.end_pose, &rest);
         let goal_transforms = goal.part_transforms(&self.model);
@@ -328,6 +378,8 @@ impl AvatarSim {
         self.rig
             .teleport(main, &self.model, &goal_transforms, &velocities);
         self.tracking.reset(&self.model, &targets);
+        self.drive.forget();
+        self.reflex.relax();
         self.current.clone_from(&goal_transforms);
         self.previous.clone_from(&goal_transforms);
         self.counters.resets += 1;

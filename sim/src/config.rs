@@ -1,5 +1,6 @@
 //! Every tunable number of the simulation, in one serde struct whose `Default` is the paper's
-//! values (PLIANT.md §3.2–3.4) plus the engineering choices documented in `sim/README.md`.
+//! values (§3.2–3.4) plus the mechanisms beyond it documented in `sim/README.md`
+//! ([`SimConfig::paper`] turns those off).
 
 use serde::{Deserialize, Serialize};
 
@@ -144,6 +145,51 @@ pub struct SimConfig {
     pub switch_blend_s: f32,
     /// Input handling and blow-up limits.
     pub limits: Limits,
+    /// Beyond the paper: stiffen the body while a load holds it away from the performer's
+    /// pose (`None` = the paper's constant weak PD). See [`LoadReflex`].
+    pub load_reflex: Option<LoadReflex>,
+}
+
+/// A load reflex (beyond the paper; PLIANT only): the paper's weak PD cannot carry a load
+/// — a 10 kg gift resting on the back bends the spine by ~20° and the body stays folded
+/// under it for as long as it lies there. A person would tense up, straighten and let it
+/// slide off. So: when the main body has been held away from where the tracking sim says
+/// it would be without contact (that difference is caused by contact alone) for longer
+/// than a reaction time, the joint stiffness rises in proportion to the load, until the
+/// deflection is down to [`LoadReflex::deflection_rad`]; when the load goes, it relaxes.
+///
+/// The load is measured as the deflection the un-stiffened PD would show under it (the
+/// deflection times the stiffening in force), so the reflex does not let go as soon as it
+/// has straightened the body. A hit's peak comes before the reaction time and is unchanged;
+/// the way back after it is faster.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct LoadReflex {
+    /// The body counts as loaded when a joint is deflected from the tracking pose by more
+    /// than this at k_stiff 1 (at k_stiff k, by a k-th of it), rad.
+    pub onset_rad: f32,
+    /// How long the body must stay loaded before the reflex starts, s.
+    pub reaction_s: f32,
+    /// The deflection the reflex holds the body to under a load at k_stiff 1 (at k_stiff k,
+    /// a k-th of it), rad per joint.
+    pub deflection_rad: f32,
+    /// Largest stiffening (a factor on the joints' P; D grows with its square root, so the
+    /// damping ratio is kept).
+    pub max_stiffening: f32,
+    /// Time constant of the load estimate and of relaxing after the load is gone, s.
+    pub time_constant_s: f32,
+}
+
+impl Default for LoadReflex {
+    fn default() -> Self {
+        Self {
+            onset_rad: 0.02,
+            reaction_s: 0.35,
+            deflection_rad: 0.004,
+            max_stiffening: 50.0,
+            time_constant_s: 0.15,
+        }
+    }
 }
 
 impl Default for SimConfig {
@@ -172,7 +218,28 @@ impl Default for SimConfig {
             self_collision: false,
             switch_blend_s: 0.25,
             limits: Limits::default(),
+            load_reflex: Some(LoadReflex::default()),
         }
+    }
+}
+
+impl SimConfig {
+    /// The paper's simulation exactly: every mechanism beyond it off (the load reflex, the
+    /// root feedforward). What `--paper` selects.
+    pub fn paper() -> Self {
+        Self {
+            load_reflex: None,
+            feedforward_root: false,
+            ..Self::default()
+        }
+    }
+
+    /// This configuration with every mechanism beyond the paper off (other values kept).
+    pub fn without_extensions(mut self) -> Self {
+        let paper = Self::paper();
+        self.load_reflex = paper.load_reflex;
+        self.feedforward_root = paper.feedforward_root;
+        self
     }
 }
 
@@ -185,7 +252,14 @@ pub struct Limits {
     /// Largest accepted target angular speed of a joint, rad/s (clamped beyond).
     pub max_joint_speed: f32,
     /// How long the last target is extrapolated with its velocity before it is held, s.
+    /// Default 0: the newest sample is held. Extrapolating a live sample lowers the lag
+    /// while the performer moves steadily, but every stop then overshoots by speed × horizon
+    /// (5 cm at 5 m/s and 10 ms) and the body has to come back; holding adds nothing to the
+    /// input's own latency and never overshoots.
     pub max_extrapolation_s: f32,
+    /// Fastest a joint of the simulated body turns relative to its parent, rad/s: a light
+    /// part struck off centre is slowed to this (a pitcher's shoulder peaks near 120).
+    pub max_body_joint_speed: f32,
     /// A body faster than this (m/s) counts as blown up and resets the avatar.
     pub blowup_speed: f32,
     /// A body spinning faster than this (rad/s) counts as blown up.
@@ -199,7 +273,8 @@ impl Default for Limits {
         Self {
             max_root_speed: 15.0,
             max_joint_speed: 60.0,
-            max_extrapolation_s: 0.1,
+            max_extrapolation_s: 0.0,
+            max_body_joint_speed: 120.0,
             blowup_speed: 60.0,
             blowup_angular_speed: 400.0,
             blowup_distance: 5.0,

@@ -35,6 +35,7 @@ mod hit;
 mod kinematics;
 mod main_drive;
 mod pin;
+mod reflex;
 mod rig;
 mod robustness;
 mod spring;
@@ -43,7 +44,8 @@ mod tracking;
 mod world;
 
 pub use config::{
-    AvatarConfig, BodyConfig, Controller, GainRule, Limits, RootGains, SimConfig, WorldConfig,
+    AvatarConfig, BodyConfig, Controller, GainRule, Limits, LoadReflex, RootGains, SimConfig,
+    WorldConfig,
 };
 pub use error::SimError;
 pub use gift::{GiftId, GiftInfo, GiftShape, GiftSpec};

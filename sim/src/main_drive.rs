@@ -21,11 +21,19 @@ use crate::config::RootGains;
 use crate::kinematics::DriveTargets;
 use crate::rig::{DriveWrenches, Rig};
 
+/// (linear, angular) velocity of every part, part order.
+type PartVelocities = Vec<(Vec3, Vec3)>;
+
 /// Reusable state of one avatar's main-world drive.
 pub struct MainDrive {
     body: ArticulatedBody,
     transforms: Vec<RigidTransform>,
     velocities: Vec<(Vec3, Vec3)>,
+    /// The body's own end-of-step state of the last drive (joint-point form), and the
+    /// centre-of-mass velocities set on rapier then; `None` after a teleport.
+    last: Option<(PartVelocities, PartVelocities)>,
+    /// The main world's centre-of-mass velocities now, and their change since they were set.
+    now: Vec<(Vec3, Vec3)>,
     gains: Vec<PdGains>,
     extra: DriveWrenches,
 }
@@ -38,6 +46,11 @@ pub struct DriveInput<'a> {
     pub gains: &'a [PdGains],
     /// k_stiff: multiplies every joint and root gain.
     pub k_stiff: f32,
+    /// The load reflex's factor on the P of the joints `stiffened` selects (D grows with its
+    /// square root); 1 = none.
+    pub stiffening: f32,
+    /// Which joints (part order) the load reflex stiffens.
+    pub stiffened: &'a [bool],
     /// Root gains before k_stiff.
     pub root: RootGains,
     /// The tracking sim's torques (PLIANT), and whether its root wrench is fed too.
@@ -51,6 +64,8 @@ impl MainDrive {
             body: ArticulatedBody::new(model, targets),
             transforms: Vec::new(),
             velocities: Vec::new(),
+            last: None,
+            now: Vec::new(),
             gains: Vec::new(),
             extra: DriveWrenches::default(),
         }
@@ -67,11 +82,40 @@ impl MainDrive {
         dt: f32,
     ) {
         rig.transforms(main, &mut self.transforms);
-        rig.velocities(main, model, &mut self.velocities);
-        self.body.set_state(&self.transforms, &self.velocities);
+        match self.last.take() {
+            Some((end, set)) => {
+                // The tree continues from its own end-of-step state (so it integrates as
+                // the tracking sim does); what rapier changed — contacts, springs — is
+                // projected onto it with the mass matrix, keeping the momentum.
+                rig.com_velocities(main, &mut self.now);
+                for (now, set) in self.now.iter_mut().zip(&set) {
+                    *now = (now.0 - set.0, now.1 - set.1);
+                }
+                self.body
+                    .set_state(&self.transforms, &end, Some(&self.now), input.targets);
+                self.last = Some((end, set));
+            }
+            None => {
+                rig.velocities(main, model, &mut self.velocities);
+                self.body
+                    .set_state(&self.transforms, &self.velocities, None, input.targets);
+            }
+        }
         self.gains.clear();
+        let stiffening = input.stiffening.max(1.0);
+        let damping = stiffening.sqrt();
         self.gains
-            .extend(input.gains.iter().map(|g| g.scaled(input.k_stiff)));
+            .extend(input.gains.iter().enumerate().map(|(k, g)| {
+                let g = g.scaled(input.k_stiff);
+                if input.stiffened.get(k).copied().unwrap_or(false) {
+                    PdGains {
+                        stiffness: g.stiffness * stiffening,
+                        damping: g.damping * damping,
+                    }
+                } else {
+                    g
+                }
+            }));
         let extra = input.feedforward.map(|(ff, with_root)| {
             self.extra.clone_from(ff);
             if !with_root {
@@ -89,5 +133,15 @@ impl MainDrive {
             &mut self.velocities,
         );
         rig.set_velocities(main, &self.velocities);
+        let (mut end, mut set) = self.last.take().unwrap_or_default();
+        self.body.end_state(&mut end);
+        set.clone_from(&self.velocities);
+        self.last = Some((end, set));
+    }
+
+    /// Forgets the last drive's state: the bodies were moved by something else (a
+    /// teleport, a kinematic phase), so the next drive starts from the world's state.
+    pub fn forget(&mut self) {
+        self.last = None;
     }
 }

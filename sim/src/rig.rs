@@ -242,6 +242,46 @@ impl Rig {
         }));
     }
 
+    /// Limits every joint's angular speed relative to its parent to `max` rad/s (root to
+    /// leaves, so a child is limited against its parent's limited motion). A light part
+    /// struck off centre — a hand grazed by a spinning ball — would otherwise spin at
+    /// hundreds of rad/s, faster than any human joint; the limit stands for the joint's
+    /// range and tissue, which the model does not have.
+    pub fn limit_joint_speeds(&self, world: &mut PhysicsWorld, model: &BodyModel, max: f32) {
+        if !(max.is_finite() && max > 0.0) {
+            return;
+        }
+        for (k, part) in model.parts().iter().enumerate() {
+            let Some(p) = part.parent else { continue };
+            let (Some(&child), Some(&parent)) = (self.bodies.get(k), self.bodies.get(p)) else {
+                continue;
+            };
+            let Some(parent_w) = world.bodies.get(parent).map(|b| b.angvel()) else {
+                continue;
+            };
+            let Some(body) = world.bodies.get_mut(child) else {
+                continue;
+            };
+            let relative = body.angvel() - parent_w;
+            let speed = relative.length();
+            if speed > max && speed.is_finite() {
+                body.set_angvel(parent_w + relative * (max / speed), true);
+            }
+        }
+    }
+
+    /// Every body's (centre-of-mass linear velocity, angular velocity) as rapier has it.
+    pub fn com_velocities(&self, world: &PhysicsWorld, out: &mut Vec<(Vec3, Vec3)>) {
+        out.clear();
+        out.extend(self.bodies.iter().map(|&h| {
+            world
+                .bodies
+                .get(h)
+                .map(|b| (b.linvel(), b.angvel()))
+                .unwrap_or_default()
+        }));
+    }
+
     /// Puts every part's joint back where its parent's pose says it is (positions only;
     /// rotations and velocities stay). rapier integrates each body along its own velocity,
     /// so a turning limb drifts off its joint by `r·θ²/2` per step until the constraint

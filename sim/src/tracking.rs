@@ -9,6 +9,10 @@ use crate::config::RootGains;
 use crate::kinematics::DriveTargets;
 use crate::rig::DriveWrenches;
 
+/// Feedforward torques (N·m) and forces (N) smaller than this are rounding, not motion: a
+/// millionth of what the weakest joint's PD exerts at a hundredth of a degree.
+pub const ROUNDING_TORQUE: f32 = 1e-9;
+
 /// One avatar's tracking simulation: the articulated-body solver (exact implicit PD, no
 /// joint drift, no iteration count) driven by the ×1000 gains.
 pub struct TrackingSim {
@@ -45,9 +49,24 @@ impl TrackingSim {
     }
 
     /// Steps once toward `targets` and returns τ_HG: what every PD exerted during the step.
+    ///
+    /// Torques below [`ROUNDING_TORQUE`] are set to zero: a tracking body resting on a still
+    /// goal settles into a rounding-level limit cycle (~1e-14 N·m), and a contact solver
+    /// can amplify any difference at all, so without this PLIANT under a still input would
+    /// only be PD-WEAK to within chaos instead of exactly.
     pub fn step(&mut self, targets: &DriveTargets) -> &DriveWrenches {
         self.body
             .step(targets, &self.gains, self.root, self.dt, &mut self.wrenches);
+        let round = |v: &mut glam::Vec3| {
+            if v.length() < ROUNDING_TORQUE {
+                *v = glam::Vec3::ZERO;
+            }
+        };
+        for torque in &mut self.wrenches.joint_torque_in_parent {
+            round(torque);
+        }
+        round(&mut self.wrenches.root_torque);
+        round(&mut self.wrenches.root_force);
         &self.wrenches
     }
 
@@ -55,6 +74,12 @@ impl TrackingSim {
     #[cfg(test)]
     pub fn transforms(&self, out: &mut Vec<pliant_avatar::RigidTransform>) {
         self.body.transforms(out);
+    }
+
+    /// The largest joint angle, over the parts `which` selects, between the tracking body
+    /// and the main body's part transforms: the bend that contact alone has caused, rad.
+    pub fn deflection_of(&self, main: &[pliant_avatar::RigidTransform], which: &[bool]) -> f32 {
+        self.body.max_joint_deflection(main, which) as f32
     }
 
     /// Whether the tracking body's state is finite.

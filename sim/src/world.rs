@@ -275,6 +275,28 @@ impl World {
         }
     }
 
+    /// Gives an avatar a live input sample that has just arrived: the goal for the end of
+    /// the coming step (the newest input is where the body should be when the step ends; it
+    /// is held until the next sample, see [`crate::Limits::max_extrapolation_s`]). This is
+    /// the one way live input enters the simulation, in the app and in every evaluation
+    /// that runs causally; several samples in one step: the last wins.
+    pub fn set_live_target(
+        &mut self,
+        id: AvatarId,
+        pose: &Pose,
+        velocity: &PoseVelocity,
+    ) -> TargetOutcome {
+        let due = self.time() + f64::from(self.dt);
+        self.set_target(id, due, pose, velocity)
+    }
+
+    /// Restarts an avatar's tracking simulation at its input pose and velocity at the next
+    /// step: call it when its input source is replaced or comes back after being lost.
+    pub fn resync_tracking(&mut self, id: AvatarId) -> Result<(), SimError> {
+        self.avatar_mut(id)?.resync_tracking();
+        Ok(())
+    }
+
     /// Switches an avatar's controller at run time, without a jump.
     pub fn set_controller(&mut self, id: AvatarId, controller: Controller) -> Result<(), SimError> {
         let dt = self.dt;
@@ -305,6 +327,12 @@ impl World {
     /// An avatar's k_stiff.
     pub fn k_stiff(&self, id: AvatarId) -> Result<f32, SimError> {
         Ok(self.avatar(id)?.k_stiff())
+    }
+
+    /// The load reflex's stiffening of an avatar's joints now (1 = relaxed; see
+    /// [`crate::LoadReflex`]).
+    pub fn load_stiffening(&self, id: AvatarId) -> Result<f32, SimError> {
+        Ok(self.avatar(id)?.load_stiffening())
     }
 
     /// Runs one fixed step of every simulation.
@@ -586,6 +614,17 @@ impl World {
                 Some((p.bone, b.linvel().length(), b.angvel().length()))
             })
             .collect())
+    }
+
+    /// Linear momentum of an avatar's bodies in the main world, kg·m/s.
+    pub fn linear_momentum(&self, id: AvatarId) -> Result<Vec3, SimError> {
+        let a = self.avatar(id)?;
+        Ok(a.rig
+            .bodies
+            .iter()
+            .filter_map(|&h| self.main.bodies.get(h))
+            .map(|b| b.linvel() * b.mass())
+            .sum())
     }
 
     /// Deepest interpenetration (m) between any collider of avatar `a` and any of avatar

@@ -154,7 +154,16 @@ fn two_avatars_pushing_hands_together_do_not_interpenetrate() {
         hand(a),
         hand(b)
     );
-    assert!(deepest > 0.0, "the hands must actually touch");
+    // The hands must actually meet: each arm is held back from its goal by the other hand
+    // (the contact solver may keep them apart without any overlap at all).
+    let held_back = std::f32::consts::FRAC_PI_2
+        - world
+            .simulated_pose(a)
+            .expect("a")
+            .rotation(HumanoidBone::RightUpperArm)
+            .angle_between(Quat::IDENTITY);
+    eprintln!("A's arm held {held_back:.3} rad short of its goal");
+    assert!(held_back > 0.05, "the hands must actually touch");
     assert!(deepest <= 0.01, "interpenetration {deepest} m");
 }
 

@@ -111,6 +111,8 @@ pub struct ArticulatedBody {
     root_wrench0: (DVec3, DVec3),
     /// Root armatures `h(hP + D)`: (angular, linear).
     root_armature: (f64, f64),
+    /// Subtree momenta of [`ArticulatedBody::set_state`] (kept to avoid allocating).
+    momentum: Vec<Force>,
 }
 
 fn d3(v: Vec3) -> DVec3 {
@@ -158,6 +160,7 @@ impl ArticulatedBody {
             scratch: vec![PartScratch::default(); n],
             root_wrench0: (DVec3::ZERO, DVec3::ZERO),
             root_armature: (0.0, 0.0),
+            momentum: Vec::with_capacity(n),
         };
         body.reset(model, targets);
         body
@@ -167,12 +170,46 @@ impl ArticulatedBody {
     pub fn reset(&mut self, model: &BodyModel, targets: &DriveTargets) {
         let transforms = targets.part_transforms(model);
         let velocities = targets.part_velocities(model, &transforms);
-        for (k, t) in transforms.iter().enumerate() {
-            self.rotation[k] = dq(t.rotation);
-            self.angular[k] = d3(velocities[k].1);
+        // World rotations composed in f64 exactly as the PDs compose their goals, so a body
+        // reset onto a still input feels no torque at all (an f32 composition would leave
+        // ~1e-7 rad of error, which the ×1000 gains turn into a feedforward of noise).
+        let n = self.parts.len().min(transforms.len());
+        for (k, velocity) in velocities.iter().enumerate().take(n) {
+            let local = dq(targets.rotation[k]);
+            self.rotation[k] = match self.parts[k].parent {
+                None => local,
+                Some(p) => self.rotation[p] * local,
+            };
+            self.angular[k] = d3(velocity.1);
         }
         self.hips = d3(targets.hips_position);
         self.hips_velocity = d3(velocities[0].0);
+    }
+
+    /// The largest joint angle, over the parts `which` selects, between this body and a
+    /// body in `transforms` (part order, world rotations): how far contact has bent the
+    /// other body away from this one, rad.
+    pub fn max_joint_deflection(&self, transforms: &[RigidTransform], which: &[bool]) -> f64 {
+        let mut max = 0.0_f64;
+        for (k, part) in self.parts.iter().enumerate() {
+            if !which.get(k).copied().unwrap_or(false) {
+                continue;
+            }
+            let (Some(p), Some(t), Some(tp)) = (
+                part.parent,
+                transforms.get(k),
+                part.parent.and_then(|p| transforms.get(p)),
+            ) else {
+                continue;
+            };
+            let own = self.rotation[p].inverse() * self.rotation[k];
+            let other = dq(tp.rotation).inverse() * dq(t.rotation);
+            let angle = rotation_vector(own * other.inverse()).length();
+            if angle.is_finite() {
+                max = max.max(angle);
+            }
+        }
+        max
     }
 
     /// Whether the whole state is finite.
@@ -218,15 +255,28 @@ impl ArticulatedBody {
     }
 
     /// Puts the body in a given state: part transforms (joint, rotation) and velocities
-    /// (joint-point linear velocity, angular velocity), part order. Only the hips'
-    /// position is used: the other joints follow from the rotations.
-    pub fn set_state(&mut self, transforms: &[RigidTransform], velocities: &[(Vec3, Vec3)]) {
-        for (k, (t, v)) in transforms
-            .iter()
-            .zip(velocities)
-            .enumerate()
-            .take(self.parts.len())
-        {
+    /// (joint-point linear velocity, angular velocity), part order. Only the hips' position
+    /// and linear velocity are used besides the rotations and angular velocities: the
+    /// other joints follow from the rotations, so the tree integrates exactly as the
+    /// tracking sim's does.
+    ///
+    /// `impulses`, when given, is a velocity change per part (centre-of-mass linear,
+    /// angular) that another solver applied on top (the main world's contacts and springs).
+    /// It need not satisfy the joints (an iterative contact solver leaves a residual), so it
+    /// is projected onto the tree's motions in the metric of the mass matrix,
+    /// `Δq̇ = H⁻¹ Jᵀ M Δv`: the tree motion with the same generalized momentum. Its root
+    /// rows are the total linear and angular momentum, so the projection keeps both
+    /// exactly — what a contact gave one part reaches the whole body instead of being lost
+    /// with the part's off-joint velocity. `targets` only sizes the solve.
+    pub fn set_state(
+        &mut self,
+        transforms: &[RigidTransform],
+        velocities: &[(Vec3, Vec3)],
+        impulses: Option<&[(Vec3, Vec3)]>,
+        targets: &DriveTargets,
+    ) {
+        let n = self.parts.len();
+        for (k, (t, v)) in transforms.iter().zip(velocities).enumerate().take(n) {
             self.rotation[k] = dq(t.rotation);
             self.angular[k] = d3(v.1);
         }
@@ -234,6 +284,78 @@ impl ArticulatedBody {
             self.hips = d3(t.translation);
             self.hips_velocity = d3(v.0);
         }
+        if let Some(impulses) = impulses.filter(|i| i.len() >= n)
+            && impulses
+                .iter()
+                .any(|(v, w)| *v != Vec3::ZERO || *w != Vec3::ZERO)
+            && let Some((angular, hips)) = self.project(impulses, targets)
+        {
+            for (w, dw) in self.angular.iter_mut().zip(angular) {
+                *w += dw;
+            }
+            self.hips_velocity += hips;
+        }
+    }
+
+    /// `H⁻¹ Jᵀ M Δv` at the present configuration: (each part's angular velocity change,
+    /// the hips' linear velocity change); `None` if the solve was not finite.
+    fn project(
+        &mut self,
+        impulses: &[(Vec3, Vec3)],
+        targets: &DriveTargets,
+    ) -> Option<(Vec<DVec3>, DVec3)> {
+        let n = self.parts.len();
+        let saved = (std::mem::take(&mut self.angular), self.hips_velocity);
+        self.angular = vec![DVec3::ZERO; n];
+        self.hips_velocity = DVec3::ZERO;
+        // Positions and rigid inertias at rest (no velocity products, no PD terms).
+        self.forward_pass(targets, &[], 0.0);
+        let mut subtree = std::mem::take(&mut self.momentum);
+        subtree.clear();
+        subtree.extend((0..n).map(|k| {
+            let (dv, dw) = impulses[k];
+            let com = self.scratch[k].joint + self.rotation[k] * self.parts[k].com_local;
+            let motion = Motion::of_point(d3(dw), com, d3(dv));
+            self.scratch[k].articulated.mul_motion(motion)
+        }));
+        for k in (1..n).rev() {
+            if let Some(p) = self.parts[k].parent {
+                let child = subtree[k];
+                subtree[p] = subtree[p] + child;
+            }
+        }
+        // Generalized momentum: each ball joint's share is its subtree's angular momentum
+        // about the joint (Sᵀh), the root's the whole momentum about the hips.
+        for (scratch, momentum) in self.scratch.iter_mut().zip(&subtree).skip(1) {
+            scratch.tau0 = momentum.moment_about(scratch.joint);
+        }
+        self.root_wrench0 = (subtree[0].moment_about(self.hips), subtree[0].force);
+        self.root_armature = (0.0, 0.0);
+        self.momentum = subtree;
+        // H q̇ = p is forward dynamics at zero velocity with p as the force: one ABA sweep.
+        self.backward_pass();
+        let root = self.solve_root();
+        self.distribute(root);
+        self.angular = saved.0;
+        self.hips_velocity = saved.1;
+        let angular: Vec<DVec3> = self
+            .scratch
+            .iter()
+            .map(|s| s.acceleration.angular)
+            .collect();
+        let finite = root.1.is_finite() && angular.iter().all(|w| w.is_finite());
+        finite.then_some((angular, root.1))
+    }
+
+    /// The end-of-step state of the last [`ArticulatedBody::drive_velocities`] per part:
+    /// (joint-point linear velocity, angular velocity), the form [`Self::set_state`] takes.
+    pub fn end_state(&self, out: &mut Vec<(Vec3, Vec3)>) {
+        out.clear();
+        out.extend(
+            self.scratch
+                .iter()
+                .map(|s| (s.end_joint_velocity.as_vec3(), s.end_angular.as_vec3())),
+        );
     }
 
     /// The drives of the next step of `dt` from the present state — every joint PD and the
@@ -515,8 +637,13 @@ impl ArticulatedBody {
         self.hips_velocity += h * root.1;
         self.hips += h * self.hips_velocity;
         for k in 0..n {
-            let turn = DQuat::from_scaled_axis(h * self.angular[k]);
-            self.rotation[k] = (turn * self.rotation[k]).normalize();
+            let turn = h * self.angular[k];
+            if turn == DVec3::ZERO {
+                // A body at rest stays bit-for-bit where it is (renormalizing would move it
+                // by rounding, and the ×1000 gains would feed that forward as noise).
+                continue;
+            }
+            self.rotation[k] = (DQuat::from_scaled_axis(turn) * self.rotation[k]).normalize();
         }
     }
 }
