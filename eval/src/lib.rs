@@ -22,6 +22,8 @@ mod avatar_ref;
 mod csv;
 mod error;
 pub mod hit;
+mod input;
+pub mod matrix;
 mod method;
 mod plot;
 pub mod scenes;
@@ -30,6 +32,7 @@ mod warmup;
 
 pub use avatar_ref::EvalAvatar;
 pub use error::EvalError;
+pub use input::InputTiming;
 pub use method::Methods;
 
 /// Writes a report as pretty JSON to `path` (creating its folder).

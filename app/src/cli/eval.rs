@@ -2,7 +2,8 @@
 
 use std::path::PathBuf;
 
-use pliant_eval::{EvalAvatar, Methods, hit, scenes, tracking};
+use pliant_eval::{EvalAvatar, InputTiming, Methods, hit, matrix, scenes, tracking};
+use pliant_sim::SimConfig;
 
 use super::inspect::load_avatar_arg;
 use super::output::{CliError, print_fields, print_report};
@@ -29,6 +30,14 @@ pub enum EvalWhich {
         /// Method, avatar, output folder, JSON.
         #[command(flatten)]
         common: CommonEvalArgs,
+        /// `causal` (as the live app: a sample reaches the sim after it was taken) or
+        /// `lookahead` (the paper's setting: the sample for a step's end is known before
+        /// the step; an upper bound no live source reaches).
+        #[arg(long, default_value = "causal")]
+        input: String,
+        /// Input (IK) rate, Hz; real sources deliver 30–120 Hz.
+        #[arg(long, default_value_t = tracking::DEFAULT_INPUT_HZ)]
+        input_hz: f64,
     },
     /// The paper's hit test (§4.4): a cube flies into the avatar under a static pose.
     Hit {
@@ -48,11 +57,32 @@ pub enum EvalWhich {
         #[arg(long, default_value = "1")]
         kstiff: String,
     },
+    /// Every evaluation on a family of avatars: generated mannequin variants and the
+    /// humanoid models of `--models` folders; one table, `failures` = cases missing a
+    /// target.
+    Matrix {
+        /// A folder of `.vrm`/`.glb`/`.gltf` files to add (repeatable); non-humanoid files
+        /// are listed as skipped.
+        #[arg(long)]
+        models: Vec<PathBuf>,
+        /// Leave out the generated mannequin variants.
+        #[arg(long)]
+        no_variants: bool,
+        /// Folder for `matrix.csv`, `matrix.json` and `matrix.png`.
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Print JSON instead of text.
+        #[arg(long)]
+        json: bool,
+        /// The paper's simulation exactly: every mechanism beyond it off.
+        #[arg(long)]
+        paper: bool,
+    },
     /// The paper's two-avatar scenes (§4.2) with a scripted partner: interpenetration,
     /// displacements, who wins a pull; a CSV and a contact sheet per scene.
     Scenes {
         /// A scene (high-five, slap-weak, slap-strong, handshake, pull, punch,
-        /// falling-objects) or `all`.
+        /// falling-objects, brush-away, hug) or `all`.
         #[arg(long, default_value = "all")]
         scene: String,
         /// A `.vrm`/`.glb` file, or `default` for the built-in avatar (both roles).
@@ -64,6 +94,9 @@ pub enum EvalWhich {
         /// Print JSON instead of text.
         #[arg(long)]
         json: bool,
+        /// The paper's simulation exactly: every mechanism beyond it off.
+        #[arg(long)]
+        paper: bool,
     },
 }
 
@@ -82,13 +115,32 @@ pub struct CommonEvalArgs {
     /// Print JSON instead of text.
     #[arg(long)]
     pub json: bool,
+    /// The paper's simulation exactly: every mechanism beyond it (the load reflex, the root
+    /// feedforward) off.
+    #[arg(long)]
+    pub paper: bool,
+}
+
+impl CommonEvalArgs {
+    /// The simulation parameters these options select.
+    fn sim(&self) -> SimConfig {
+        if self.paper {
+            SimConfig::paper()
+        } else {
+            SimConfig::default()
+        }
+    }
 }
 
 /// Runs the evaluation and prints its report.
 pub fn run(args: &EvalArgs) -> Result<(), CliError> {
     match &args.which {
         EvalWhich::Ik { json } => print_fields(&pliant_ik::eval::run(), *json),
-        EvalWhich::Tracking { common } => {
+        EvalWhich::Tracking {
+            common,
+            input,
+            input_hz,
+        } => {
             let avatar = load_avatar_arg(&common.avatar).map_err(CliError::unusable)?;
             let vertices = avatar.rest_vertices_by_bone();
             let mut options = tracking::TrackingOptions::new(EvalAvatar::new(
@@ -97,6 +149,11 @@ pub fn run(args: &EvalArgs) -> Result<(), CliError> {
             ));
             options.methods = parse_methods(&common.method)?;
             options.out_dir = common.out.clone();
+            options.sim = common.sim();
+            options.input = InputTiming::parse(input).ok_or_else(|| {
+                CliError::usage(format!("--input {input:?}: expected causal or lookahead"))
+            })?;
+            options.input_rate_hz = Some(*input_hz);
             let report = tracking::run(&options).map_err(CliError::usage)?;
             print_report(&report, common.json)
         }
@@ -113,6 +170,7 @@ pub fn run(args: &EvalArgs) -> Result<(), CliError> {
                 hit::HitOptions::new(EvalAvatar::new(&avatar.skeleton, Some(vertices.as_slice())));
             options.methods = parse_methods(&common.method)?;
             options.out_dir = common.out.clone();
+            options.sim = common.sim();
             options.masses_kg = parse_list(mass, "--mass", 0.01..=100_000.0)?;
             options.k_stiffs = parse_list(kstiff, "--kstiff", 1.0..=9.0)?;
             if !(speed.is_finite() && (0.0..=100.0).contains(speed)) {
@@ -129,18 +187,32 @@ pub fn run(args: &EvalArgs) -> Result<(), CliError> {
             let report = hit::run(&options).map_err(CliError::usage)?;
             print_report(&report, common.json)
         }
+        EvalWhich::Matrix {
+            models,
+            no_variants,
+            out,
+            json,
+            paper,
+        } => run_matrix(models, *no_variants, out.clone(), *json, *paper),
         EvalWhich::Scenes {
             scene,
             avatar,
             out,
             json,
-        } => run_scenes(scene, avatar, out.clone(), *json),
+            paper,
+        } => run_scenes(scene, avatar, out.clone(), *json, *paper),
     }
 }
 
 /// `pliant eval scenes`: the same avatar in both roles; pictures when a GPU adapter exists
 /// (without one the numbers are still written and a line says the pictures were skipped).
-fn run_scenes(scene: &str, avatar: &str, out: Option<PathBuf>, json: bool) -> Result<(), CliError> {
+fn run_scenes(
+    scene: &str,
+    avatar: &str,
+    out: Option<PathBuf>,
+    json: bool,
+    paper: bool,
+) -> Result<(), CliError> {
     let ids = if scene.eq_ignore_ascii_case("all") {
         scenes::SceneId::ALL.to_vec()
     } else {
@@ -157,6 +229,9 @@ fn run_scenes(scene: &str, avatar: &str, out: Option<PathBuf>, json: bool) -> Re
     let mut options =
         scenes::ScenesOptions::new(EvalAvatar::new(&avatar.skeleton, Some(vertices.as_slice())));
     options.scenes = ids;
+    if paper {
+        options.sim = SimConfig::paper();
+    }
     options.models = Some([&avatar, &avatar]);
     options.out_dir = out;
     let report = scenes::run(&options).map_err(CliError::usage)?;
@@ -164,6 +239,35 @@ fn run_scenes(scene: &str, avatar: &str, out: Option<PathBuf>, json: bool) -> Re
         // The text report carries this line itself; with --json stdout stays pure JSON.
         eprintln!("pictures skipped: {why}");
     }
+    print_report(&report, json)
+}
+
+/// `pliant eval matrix`.
+fn run_matrix(
+    models: &[PathBuf],
+    no_variants: bool,
+    out: Option<PathBuf>,
+    json: bool,
+    paper: bool,
+) -> Result<(), CliError> {
+    let mut avatars = if no_variants {
+        Vec::new()
+    } else {
+        matrix::mannequin_family().map_err(CliError::usage)?
+    };
+    let mut skipped = Vec::new();
+    for dir in models {
+        let (found, not) = matrix::from_folder(dir).map_err(CliError::unusable)?;
+        avatars.extend(found);
+        skipped.extend(not);
+    }
+    let mut options = matrix::MatrixOptions::new(avatars);
+    options.skipped = skipped;
+    options.out_dir = out;
+    if paper {
+        options.sim = SimConfig::paper();
+    }
+    let report = matrix::run(&options).map_err(CliError::usage)?;
     print_report(&report, json)
 }
 

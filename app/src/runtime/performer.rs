@@ -81,6 +81,10 @@ pub(crate) struct Performer {
     packets_window: (f64, u64),
     /// Packets per second over the last second.
     pub packets_per_s: f32,
+    /// Whether the source delivered when last asked (a return from lost resyncs).
+    was_live: bool,
+    /// The tracking sims must restart at the input (a new source, or one that came back).
+    resync_pending: bool,
 }
 
 impl Performer {
@@ -127,6 +131,8 @@ impl Performer {
             newest_sample_s: 0.0,
             packets_window: (0.0, 0),
             packets_per_s: 0.0,
+            was_live: false,
+            resync_pending: true,
             avatar,
         }
     }
@@ -139,6 +145,7 @@ impl Performer {
         compare: bool,
     ) -> Result<(), String> {
         self.remove_bodies(world);
+        self.resync_pending = true;
         let vertices = self.avatar.rest_vertices_by_bone();
         let vertices = (!vertices.iter().all(Vec::is_empty)).then_some(vertices);
         let rest_hips = self
@@ -197,6 +204,7 @@ impl Performer {
         self.velocity.reset();
         self.last_frame = None;
         self.last_frame_time = f64::NEG_INFINITY;
+        self.resync_pending = true;
         Ok(())
     }
 
@@ -204,6 +212,15 @@ impl Performer {
     /// time `world_time`.
     pub(crate) fn drive(&mut self, world: &mut World, now_s: f64) {
         self.update_packet_rate(now_s);
+        let live = !matches!(
+            self.source.liveness(now_s),
+            pliant_input::Liveness::Lost { .. } | pliant_input::Liveness::NeverSeen
+        );
+        if live && !self.was_live {
+            // Back from lost (or the first data): the tracking sims held the old motion.
+            self.resync_pending = true;
+        }
+        self.was_live = live;
         let Some(sample) = self.source.sample(&self.avatar.skeleton, now_s) else {
             return;
         };
@@ -219,11 +236,15 @@ impl Performer {
             return;
         };
         self.update_k_stiff(world);
-        let world_time = world.time();
+        let resync = std::mem::take(&mut self.resync_pending);
         for body in &self.bodies {
             let mut placed = pose.clone();
             placed.hips_position += body.placement;
-            let _ = world.set_target(body.id, world_time, &placed, &velocity);
+            // The one live input path (the evaluations' causal mode uses the same call).
+            let _ = world.set_live_target(body.id, &placed, &velocity);
+            if resync {
+                let _ = world.resync_tracking(body.id);
+            }
         }
     }
 

@@ -94,6 +94,10 @@ pub struct HitRun {
     pub impact_s: Option<f64>,
     /// The bone it touched first.
     pub impact_bone: Option<pliant_avatar::HumanoidBone>,
+    /// Times the simulation blew up and reset the avatar (0 in a healthy run).
+    pub resets: u64,
+    /// Whether every recorded head position was finite.
+    pub finite: bool,
 }
 
 /// What `pliant eval hit` reports.

@@ -153,7 +153,8 @@ pub fn record(
             cube_v_along_m_s: cube_v,
         });
     }
-    let summary = summarize(&samples, impact, method, mass_kg, k_stiff);
+    let mut summary = summarize(&samples, impact, method, mass_kg, k_stiff);
+    summary.resets = world.stats().resets;
     Ok(HitTrace { samples, summary })
 }
 
@@ -205,5 +206,7 @@ fn summarize(
         },
         impact_s: impact.map(|(t, _)| t),
         impact_bone: impact.map(|(_, b)| b),
+        resets: 0,
+        finite: samples.iter().all(|s| s.head_disp_m.is_finite()),
     }
 }

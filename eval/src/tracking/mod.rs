@@ -16,7 +16,11 @@ use serde::Serialize;
 
 use crate::avatar_ref::EvalAvatar;
 use crate::error::EvalError;
+use crate::input::InputTiming;
 use crate::method::Methods;
+
+/// The default input rate, Hz (real sources deliver 30–120 Hz).
+pub const DEFAULT_INPUT_HZ: f64 = 90.0;
 
 pub use record::{JointSample, TrackedJoint};
 
@@ -31,11 +35,11 @@ pub struct TrackingOptions<'a> {
     pub out_dir: Option<PathBuf>,
     /// The world (physics rate, iterations; `Default` = the simulation's, 120 Hz).
     pub world: WorldConfig,
-    /// Rate of the IK input, Hz; `None` = one IK solve per physics step.
+    /// Rate of the IK input, Hz (`--input-hz`, default 90: real sources deliver 30–120 Hz);
+    /// `None` = one IK solve per physics step.
     pub input_rate_hz: Option<f64>,
-    /// Stamp each target with the step's start time so the simulation extrapolates it over
-    /// the step (see `eval/README.md`); default `false`: targets are for the step's end.
-    pub extrapolate_input: bool,
+    /// When a sample reaches the simulation (`--input`, default causal: as the app).
+    pub input: InputTiming,
     /// The avatar's k_stiff.
     pub k_stiff: f32,
     /// The simulation parameters (`Default` = the paper's).
@@ -47,15 +51,16 @@ pub struct TrackingOptions<'a> {
 }
 
 impl<'a> TrackingOptions<'a> {
-    /// The paper's setup on `avatar`: every method, 120 Hz, IK at every step, no output files.
+    /// The live setup on `avatar`: every method, physics 120 Hz, causal input at 90 Hz, no
+    /// output files.
     pub fn new(avatar: EvalAvatar<'a>) -> Self {
         Self {
             avatar,
             methods: Methods::All,
             out_dir: None,
             world: WorldConfig::default(),
-            input_rate_hz: None,
-            extrapolate_input: false,
+            input_rate_hz: Some(DEFAULT_INPUT_HZ),
+            input: InputTiming::Causal,
             k_stiff: 1.0,
             sim: SimConfig::default(),
             solver: SolverConfig::default(),
@@ -113,9 +118,10 @@ pub struct TrackingReport {
     /// Physics rate, Hz.
     pub rate_hz: f64,
     /// IK input rate, Hz.
+    #[serde(rename = "input_hz")]
     pub input_rate_hz: f64,
-    /// Whether targets were extrapolated over each step.
-    pub extrapolate_input: bool,
+    /// When a sample reached the simulation.
+    pub input: InputTiming,
     /// The avatar's k_stiff.
     pub k_stiff: f32,
     /// The motion.
@@ -173,7 +179,7 @@ pub fn run(options: &TrackingOptions<'_>) -> Result<TrackingReport, EvalError> {
         input_rate_hz: options
             .input_rate_hz
             .unwrap_or(f64::from(options.world.rate_hz)),
-        extrapolate_input: options.extrapolate_input,
+        input: options.input,
         k_stiff: options.k_stiff,
         sweep: SweepInfo {
             speed_m_s: f64::from(sweep.speed_m_s),
@@ -191,13 +197,14 @@ impl fmt::Display for TrackingReport {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         writeln!(
             f,
-            "tracking: right hand {:.2} m at {:.1} m/s ({:.3}–{:.3} s), physics {:.0} Hz, IK input {:.0} Hz, k_stiff {}",
+            "tracking: right hand {:.2} m at {:.1} m/s ({:.3}–{:.3} s), physics {:.0} Hz, IK input {:.0} Hz {}, k_stiff {}",
             self.sweep.length_m,
             self.sweep.speed_m_s,
             self.sweep.move_start_s,
             self.sweep.move_stop_s,
             self.rate_hz,
             self.input_rate_hz,
+            self.input,
             self.k_stiff
         )?;
         writeln!(

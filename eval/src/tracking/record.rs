@@ -174,16 +174,18 @@ pub fn record(
         if k == steps {
             break;
         }
-        // Feed every input sample due by the time this step is fed for (its end, or its
-        // start when extrapolating), each stamped with its own time.
-        let due = if options.extrapolate_input { t } else { t + dt } + 1e-9;
+        // Feed every input sample due before this step (taken by its start when causal, by
+        // its end with lookahead), each solved by the IK at its own time.
+        let due = options.input.due(t, dt) + 1e-9;
         loop {
             let s = next_input as f64 * input_dt;
             if s > due {
                 break;
             }
             let solved = input_solver.solve(s, &sweep.targets(skeleton, s));
-            world.set_target(id, origin + s, &solved.pose, &solved.velocity);
+            options
+                .input
+                .feed(&mut world, id, origin, s, &solved.pose, &solved.velocity);
             next_input += 1;
         }
         world.step();

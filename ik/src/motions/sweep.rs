@@ -15,7 +15,8 @@ use crate::geometry::{rotation_arc, unit_or};
 pub(crate) const DURATION_S: f64 = 3.0;
 /// Rest before the hand starts moving (seconds).
 const REST_BEFORE_S: f64 = 1.0;
-/// Hand speed along the line (m/s).
+/// Hand speed along the line on the built-in avatar (m/s); other avatars scale it with
+/// their arm reach (see [`Sweep::for_skeleton`]).
 const SPEED_M_S: f32 = 5.0;
 /// Start direction from the shoulder: degrees to the right of ahead, degrees below level.
 const START_DIRECTION_DEG: (f32, f32) = (50.0, 10.0);
@@ -59,19 +60,32 @@ fn direction(right_deg: f32, down_deg: f32) -> Vec3 {
     )
 }
 
+/// Upper plus lower right arm.
+fn arm_reach(skeleton: &Skeleton) -> f32 {
+    skeleton.bone_length(HumanoidBone::RightUpperArm)
+        + skeleton.bone_length(HumanoidBone::RightLowerArm)
+}
+
 impl Sweep {
-    /// The sweep for `skeleton`.
+    /// The sweep for `skeleton`: 5 m/s on the built-in avatar, and on any other the same
+    /// performer's sweep as calibration maps it (hand positions scale with the arm, so the
+    /// speed does too and the sweep takes the same time on every avatar).
     pub fn for_skeleton(skeleton: &Skeleton) -> Self {
         let shoulder = rest(skeleton, HumanoidBone::RightUpperArm);
-        let reach = skeleton.bone_length(HumanoidBone::RightUpperArm)
-            + skeleton.bone_length(HumanoidBone::RightLowerArm);
+        let reach = arm_reach(skeleton);
+        let reference = arm_reach(&pliant_avatar::mannequin::skeleton());
+        let speed = if reference > 0.0 && reach.is_finite() && reach > 0.0 {
+            SPEED_M_S * (reach / reference)
+        } else {
+            SPEED_M_S
+        };
         let start = shoulder + direction(START_DIRECTION_DEG.0, START_DIRECTION_DEG.1) * reach;
         let stop = shoulder + direction(-STOP_DIRECTION_DEG.0, STOP_DIRECTION_DEG.1) * reach;
-        let travel = f64::from((stop - start).length() / SPEED_M_S);
+        let travel = f64::from((stop - start).length() / speed);
         Self {
             start,
             stop,
-            speed_m_s: SPEED_M_S,
+            speed_m_s: speed,
             move_start_s: REST_BEFORE_S,
             move_stop_s: REST_BEFORE_S + travel,
             duration_s: DURATION_S.max(REST_BEFORE_S + travel + 1.0),
