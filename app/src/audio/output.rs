@@ -15,6 +15,20 @@ pub struct AudioOut {
     pub rate_hz: u32,
 }
 
+/// Whether ALSA has a card, or a sound server (PulseAudio, PipeWire) has a socket that
+/// ALSA's default device could reach.
+#[cfg(target_os = "linux")]
+fn linux_may_have_sound() -> bool {
+    let cards = std::fs::read_to_string("/proc/asound/cards")
+        .is_ok_and(|text| !text.contains("no soundcards"));
+    let runtime = std::env::var_os("XDG_RUNTIME_DIR").map(std::path::PathBuf::from);
+    let server = std::env::var_os("PULSE_SERVER").is_some()
+        || runtime.is_some_and(|dir| {
+            dir.join("pulse/native").exists() || dir.join("pipewire-0").exists()
+        });
+    cards || server
+}
+
 impl std::fmt::Debug for AudioOut {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.debug_struct("AudioOut")
@@ -28,6 +42,12 @@ impl AudioOut {
     pub fn open(
         make: impl FnOnce(u32) -> Arc<Mutex<Mixer>>,
     ) -> Result<(AudioOut, Arc<Mutex<Mixer>>), String> {
+        #[cfg(target_os = "linux")]
+        if !linux_may_have_sound() {
+            // Opening ALSA's default device here would only make libasound print its own
+            // errors to stderr; say it once, ourselves.
+            return Err("no audio output device (no sound card, no sound server)".into());
+        }
         let host = cpal::default_host();
         let device = host
             .default_output_device()
