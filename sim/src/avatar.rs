@@ -266,9 +266,9 @@ impl AvatarSim {
         let resync = self.controller.uses_feedforward()
             && (!self.tracking_in_sync || !self.tracking.is_finite());
         let (pose, velocity) = if resync {
-            // The tracking sim restarts at the input: so does the goal path, at rest
-            // relative to the input's own motion (no one-step catch-up from stale goals).
-            (self.end_pose.clone(), end_velocity.clone())
+            // The tracking sim restarts on the goal path with the input's own velocity (no
+            // one-step catch-up from a goal that went stale while it was not used).
+            (start, end_velocity.clone())
         } else {
             let v = mean_velocity(&start, &self.end_pose, dt);
             (start, v)

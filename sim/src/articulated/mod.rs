@@ -111,9 +111,15 @@ pub struct ArticulatedBody {
     root_wrench0: (DVec3, DVec3),
     /// Root armatures `h(hP + D)`: (angular, linear).
     root_armature: (f64, f64),
-    /// Subtree momenta of [`ArticulatedBody::set_state`] (kept to avoid allocating).
+    /// Subtree momenta and a zero velocity field for [`ArticulatedBody::set_state`]'s
+    /// projection (kept to avoid allocating).
     momentum: Vec<Force>,
+    momentum_angular: Vec<DVec3>,
 }
+
+/// Velocity changes (squared, (m/s)² and (rad/s)²) below which [`ArticulatedBody::set_state`]
+/// does not project: the joint solver's rounding-level corrections, not a contact.
+const IMPULSE_EPSILON: f32 = 1e-10;
 
 fn d3(v: Vec3) -> DVec3 {
     v.as_dvec3()
@@ -161,6 +167,7 @@ impl ArticulatedBody {
             root_wrench0: (DVec3::ZERO, DVec3::ZERO),
             root_armature: (0.0, 0.0),
             momentum: Vec::with_capacity(n),
+            momentum_angular: Vec::with_capacity(n),
         };
         body.reset(model, targets);
         body
@@ -285,28 +292,24 @@ impl ArticulatedBody {
             self.hips_velocity = d3(v.0);
         }
         if let Some(impulses) = impulses.filter(|i| i.len() >= n)
-            && impulses
-                .iter()
-                .any(|(v, w)| *v != Vec3::ZERO || *w != Vec3::ZERO)
-            && let Some((angular, hips)) = self.project(impulses, targets)
+            && impulses.iter().any(|(v, w)| {
+                v.length_squared() > IMPULSE_EPSILON || w.length_squared() > IMPULSE_EPSILON
+            })
         {
-            for (w, dw) in self.angular.iter_mut().zip(angular) {
-                *w += dw;
-            }
-            self.hips_velocity += hips;
+            self.project(impulses, targets);
         }
     }
 
-    /// `H⁻¹ Jᵀ M Δv` at the present configuration: (each part's angular velocity change,
-    /// the hips' linear velocity change); `None` if the solve was not finite.
-    fn project(
-        &mut self,
-        impulses: &[(Vec3, Vec3)],
-        targets: &DriveTargets,
-    ) -> Option<(Vec<DVec3>, DVec3)> {
+    /// Adds `H⁻¹ Jᵀ M Δv` at the present configuration to the state (each part's angular
+    /// velocity, the hips' linear velocity); leaves the state as it was if the solve was not
+    /// finite.
+    fn project(&mut self, impulses: &[(Vec3, Vec3)], targets: &DriveTargets) {
         let n = self.parts.len();
-        let saved = (std::mem::take(&mut self.angular), self.hips_velocity);
-        self.angular = vec![DVec3::ZERO; n];
+        let saved_hips = self.hips_velocity;
+        let mut zero = std::mem::take(&mut self.momentum_angular);
+        zero.clear();
+        zero.resize(n, DVec3::ZERO);
+        let saved_angular = std::mem::replace(&mut self.angular, zero);
         self.hips_velocity = DVec3::ZERO;
         // Positions and rigid inertias at rest (no velocity products, no PD terms).
         self.forward_pass(targets, &[], 0.0);
@@ -336,15 +339,19 @@ impl ArticulatedBody {
         self.backward_pass();
         let root = self.solve_root();
         self.distribute(root);
-        self.angular = saved.0;
-        self.hips_velocity = saved.1;
-        let angular: Vec<DVec3> = self
-            .scratch
-            .iter()
-            .map(|s| s.acceleration.angular)
-            .collect();
-        let finite = root.1.is_finite() && angular.iter().all(|w| w.is_finite());
-        finite.then_some((angular, root.1))
+        self.momentum_angular = std::mem::replace(&mut self.angular, saved_angular);
+        self.hips_velocity = saved_hips;
+        let finite = root.1.is_finite()
+            && self
+                .scratch
+                .iter()
+                .all(|s| s.acceleration.angular.is_finite());
+        if finite {
+            for (w, s) in self.angular.iter_mut().zip(&self.scratch) {
+                *w += s.acceleration.angular;
+            }
+            self.hips_velocity += root.1;
+        }
     }
 
     /// The end-of-step state of the last [`ArticulatedBody::drive_velocities`] per part:

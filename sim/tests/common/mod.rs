@@ -51,8 +51,8 @@ pub fn world_with(controller: Controller, config: WorldConfig) -> (World, Avatar
     (world, id, skeleton)
 }
 
-/// Runs `motion` for `seconds` with targets given at every step; returns the rms joint
-/// error over all simulated joints and steps.
+/// Runs `motion` for `seconds` with the target for each step's end given before it;
+/// returns the rms joint error over all simulated joints and steps.
 pub fn rms_tracking_error(
     controller: Controller,
     seconds: f64,
@@ -62,9 +62,11 @@ pub fn rms_tracking_error(
     let steps = (seconds / f64::from(world.dt())).round() as usize;
     let (mut sum, mut n) = (0.0_f64, 0usize);
     for _ in 0..steps {
-        let t = world.time();
-        let (pose, velocity) = motion(&skeleton, t);
-        world.set_target(id, t, &pose, &velocity);
+        // The sample for the step's end, before the step: what the body should reach (the
+        // simulation's tracking, not the input's latency, is measured).
+        let due = world.time() + f64::from(world.dt());
+        let (pose, velocity) = motion(&skeleton, due);
+        world.set_target(id, due, &pose, &velocity);
         world.step();
         let (reached, _) = motion(&skeleton, world.time());
         let simulated = world.simulated_pose(id).expect("avatar");
