@@ -1,13 +1,9 @@
 //! Getting avatars into an evaluation's start pose without a transient, and the one input
 //! convention every evaluation uses.
 //!
-//! Input convention: before each physics step the target handed to the simulation is the
-//! input pose *for the time the step reaches* (`world.time() + dt`). The step's PD goal is
-//! then the previous sample and its goal velocity the blend of both, exactly as a live input
-//! sampled once per physics step; the body lags the performer by that one step of input
-//! latency, which is not counted as tracking error (the reference is compared at the same
-//! time stamp). `extrapolate` switches to stamping each target with the step's start time,
-//! so the simulation extrapolates it over the step with its velocity.
+//! Held poses (the placement, the hold, a hit's still stance) are handed over the way the
+//! app hands over live samples, [`World::set_live_target`]: the goal for the end of the
+//! coming step.
 
 use pliant_avatar::{Pose, PoseVelocity};
 use pliant_sim::{AvatarId, Controller, World};
@@ -40,9 +36,8 @@ pub fn warm_up(world: &mut World, starts: &[Start<'_>], hold_s: f64) -> Result<f
     }
     let place_steps = steps_for(world, PLACE_S);
     for _ in 0..place_steps {
-        let t = world.time() + f64::from(world.dt());
         for s in starts {
-            world.set_target(s.id, t, s.pose, &still);
+            world.set_live_target(s.id, s.pose, &still);
         }
         world.step();
     }
@@ -50,9 +45,8 @@ pub fn warm_up(world: &mut World, starts: &[Start<'_>], hold_s: f64) -> Result<f
         world.set_controller(s.id, s.controller)?;
     }
     for _ in 0..steps_for(world, hold_s) {
-        let t = world.time() + f64::from(world.dt());
         for s in starts {
-            world.set_target(s.id, t, s.pose, &still);
+            world.set_live_target(s.id, s.pose, &still);
         }
         world.step();
     }
@@ -65,13 +59,4 @@ pub fn steps_for(world: &World, seconds: f64) -> usize {
         return 0;
     }
     ((seconds / f64::from(world.dt())).round() as usize).max(1)
-}
-
-/// The time stamp for a target fed before the next step (see the module docs).
-pub fn target_time(world: &World, extrapolate: bool) -> f64 {
-    if extrapolate {
-        world.time()
-    } else {
-        world.time() + f64::from(world.dt())
-    }
 }

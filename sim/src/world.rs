@@ -616,17 +616,6 @@ impl World {
             .collect())
     }
 
-    /// Linear momentum of an avatar's bodies in the main world, kg·m/s.
-    pub fn linear_momentum(&self, id: AvatarId) -> Result<Vec3, SimError> {
-        let a = self.avatar(id)?;
-        Ok(a.rig
-            .bodies
-            .iter()
-            .filter_map(|&h| self.main.bodies.get(h))
-            .map(|b| b.linvel() * b.mass())
-            .sum())
-    }
-
     /// Deepest interpenetration (m) between any collider of avatar `a` and any of avatar
     /// `b` in the last step's contacts (0 when they do not touch).
     pub fn max_penetration_between(&self, a: AvatarId, b: AvatarId) -> f32 {

@@ -68,15 +68,9 @@ pub enum EvalWhich {
         /// Leave out the generated mannequin variants.
         #[arg(long)]
         no_variants: bool,
-        /// Folder for `matrix.csv`, `matrix.json` and `matrix.png`.
-        #[arg(long)]
-        out: Option<PathBuf>,
-        /// Print JSON instead of text.
-        #[arg(long)]
-        json: bool,
-        /// The paper's simulation exactly: every mechanism beyond it off.
-        #[arg(long)]
-        paper: bool,
+        /// Output folder, JSON, `--paper`.
+        #[command(flatten)]
+        output: EvalOutputArgs,
     },
     /// The paper's two-avatar scenes (§4.2) with a scripted partner: interpenetration,
     /// displacements, who wins a pull; a CSV and a contact sheet per scene.
@@ -88,28 +82,16 @@ pub enum EvalWhich {
         /// A `.vrm`/`.glb` file, or `default` for the built-in avatar (both roles).
         #[arg(long, default_value = "default")]
         avatar: String,
-        /// Folder for the CSV, PNG and JSON files (created if missing); none without it.
-        #[arg(long)]
-        out: Option<PathBuf>,
-        /// Print JSON instead of text.
-        #[arg(long)]
-        json: bool,
-        /// The paper's simulation exactly: every mechanism beyond it off.
-        #[arg(long)]
-        paper: bool,
+        /// Output folder, JSON, `--paper`.
+        #[command(flatten)]
+        output: EvalOutputArgs,
     },
 }
 
-/// Options every physics evaluation shares.
+/// Where an evaluation's files and report go, and which simulation it runs.
 #[derive(Debug, clap::Args)]
-pub struct CommonEvalArgs {
-    /// `oneway`, `pd-weak`, `pd-strong`, `pliant` or `all`.
-    #[arg(long, default_value = "all")]
-    pub method: String,
-    /// A `.vrm`/`.glb` file, or `default` for the built-in avatar.
-    #[arg(long, default_value = "default")]
-    pub avatar: String,
-    /// Folder for the CSV and PNG files (created if missing); none are written without it.
+pub struct EvalOutputArgs {
+    /// Folder for the CSV, PNG and JSON files (created if missing); none are written without it.
     #[arg(long)]
     pub out: Option<PathBuf>,
     /// Print JSON instead of text.
@@ -121,7 +103,7 @@ pub struct CommonEvalArgs {
     pub paper: bool,
 }
 
-impl CommonEvalArgs {
+impl EvalOutputArgs {
     /// The simulation parameters these options select.
     fn sim(&self) -> SimConfig {
         if self.paper {
@@ -130,6 +112,20 @@ impl CommonEvalArgs {
             SimConfig::default()
         }
     }
+}
+
+/// Options every physics evaluation shares.
+#[derive(Debug, clap::Args)]
+pub struct CommonEvalArgs {
+    /// `oneway`, `pd-weak`, `pd-strong`, `pliant` or `all`.
+    #[arg(long, default_value = "all")]
+    pub method: String,
+    /// A `.vrm`/`.glb` file, or `default` for the built-in avatar.
+    #[arg(long, default_value = "default")]
+    pub avatar: String,
+    /// Output folder, JSON, `--paper`.
+    #[command(flatten)]
+    pub output: EvalOutputArgs,
 }
 
 /// Runs the evaluation and prints its report.
@@ -148,14 +144,14 @@ pub fn run(args: &EvalArgs) -> Result<(), CliError> {
                 Some(vertices.as_slice()),
             ));
             options.methods = parse_methods(&common.method)?;
-            options.out_dir = common.out.clone();
-            options.sim = common.sim();
+            options.out_dir = common.output.out.clone();
+            options.sim = common.output.sim();
             options.input = InputTiming::parse(input).ok_or_else(|| {
                 CliError::usage(format!("--input {input:?}: expected causal or lookahead"))
             })?;
             options.input_rate_hz = Some(*input_hz);
             let report = tracking::run(&options).map_err(CliError::usage)?;
-            print_report(&report, common.json)
+            print_report(&report, common.output.json)
         }
         EvalWhich::Hit {
             common,
@@ -169,8 +165,8 @@ pub fn run(args: &EvalArgs) -> Result<(), CliError> {
             let mut options =
                 hit::HitOptions::new(EvalAvatar::new(&avatar.skeleton, Some(vertices.as_slice())));
             options.methods = parse_methods(&common.method)?;
-            options.out_dir = common.out.clone();
-            options.sim = common.sim();
+            options.out_dir = common.output.out.clone();
+            options.sim = common.output.sim();
             options.masses_kg = parse_list(mass, "--mass", 0.01..=100_000.0)?;
             options.k_stiffs = parse_list(kstiff, "--kstiff", 1.0..=9.0)?;
             if !(speed.is_finite() && (0.0..=100.0).contains(speed)) {
@@ -185,34 +181,24 @@ pub fn run(args: &EvalArgs) -> Result<(), CliError> {
                 ))
             })?;
             let report = hit::run(&options).map_err(CliError::usage)?;
-            print_report(&report, common.json)
+            print_report(&report, common.output.json)
         }
         EvalWhich::Matrix {
             models,
             no_variants,
-            out,
-            json,
-            paper,
-        } => run_matrix(models, *no_variants, out.clone(), *json, *paper),
+            output,
+        } => run_matrix(models, *no_variants, output),
         EvalWhich::Scenes {
             scene,
             avatar,
-            out,
-            json,
-            paper,
-        } => run_scenes(scene, avatar, out.clone(), *json, *paper),
+            output,
+        } => run_scenes(scene, avatar, output),
     }
 }
 
 /// `pliant eval scenes`: the same avatar in both roles; pictures when a GPU adapter exists
 /// (without one the numbers are still written and a line says the pictures were skipped).
-fn run_scenes(
-    scene: &str,
-    avatar: &str,
-    out: Option<PathBuf>,
-    json: bool,
-    paper: bool,
-) -> Result<(), CliError> {
+fn run_scenes(scene: &str, avatar: &str, output: &EvalOutputArgs) -> Result<(), CliError> {
     let ids = if scene.eq_ignore_ascii_case("all") {
         scenes::SceneId::ALL.to_vec()
     } else {
@@ -229,26 +215,24 @@ fn run_scenes(
     let mut options =
         scenes::ScenesOptions::new(EvalAvatar::new(&avatar.skeleton, Some(vertices.as_slice())));
     options.scenes = ids;
-    if paper {
-        options.sim = SimConfig::paper();
-    }
+    options.sim = output.sim();
     options.models = Some([&avatar, &avatar]);
-    options.out_dir = out;
+    options.out_dir = output.out.clone();
     let report = scenes::run(&options).map_err(CliError::usage)?;
-    if json && let scenes::Pictures::Skipped(why) = &report.pictures {
+    if output.json
+        && let scenes::Pictures::Skipped(why) = &report.pictures
+    {
         // The text report carries this line itself; with --json stdout stays pure JSON.
         eprintln!("pictures skipped: {why}");
     }
-    print_report(&report, json)
+    print_report(&report, output.json)
 }
 
 /// `pliant eval matrix`.
 fn run_matrix(
     models: &[PathBuf],
     no_variants: bool,
-    out: Option<PathBuf>,
-    json: bool,
-    paper: bool,
+    output: &EvalOutputArgs,
 ) -> Result<(), CliError> {
     let mut avatars = if no_variants {
         Vec::new()
@@ -263,12 +247,10 @@ fn run_matrix(
     }
     let mut options = matrix::MatrixOptions::new(avatars);
     options.skipped = skipped;
-    options.out_dir = out;
-    if paper {
-        options.sim = SimConfig::paper();
-    }
+    options.out_dir = output.out.clone();
+    options.sim = output.sim();
     let report = matrix::run(&options).map_err(CliError::usage)?;
-    print_report(&report, json)
+    print_report(&report, output.json)
 }
 
 fn parse_methods(name: &str) -> Result<Methods, CliError> {

@@ -129,8 +129,7 @@ pub fn record(
     let mut samples = Vec::with_capacity(steps);
     let mut impact: Option<(f64, HumanoidBone)> = None;
     for _ in 0..steps {
-        let t = warmup::target_time(&world, false);
-        world.set_target(id, t, &pose, &still);
+        world.set_live_target(id, &pose, &still);
         world.step();
         let since = world.time() - launched_at;
         if impact.is_none()

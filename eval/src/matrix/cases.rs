@@ -59,9 +59,10 @@ impl Verdict {
         let ratio = if ratio.is_nan() { f64::INFINITY } else { ratio };
         self.worst = self.worst.max(ratio);
         // NaN fails too.
-        if measured.partial_cmp(&limit) != Some(std::cmp::Ordering::Less)
-            && measured.partial_cmp(&limit) != Some(std::cmp::Ordering::Equal)
-        {
+        if !matches!(
+            measured.partial_cmp(&limit),
+            Some(std::cmp::Ordering::Less | std::cmp::Ordering::Equal)
+        ) {
             self.why.push(format!("{name} {measured:.4} > {limit:.4}"));
         }
     }

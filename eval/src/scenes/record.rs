@@ -220,10 +220,9 @@ fn ease_into_start(
     let steps = warmup::steps_for(world, ENTRANCE_S);
     for k in 1..=steps {
         let t_s = ENTRANCE_S * k as f64 / steps as f64;
-        let stamp = world.time() + f64::from(world.dt());
         for (i, role) in Role::BOTH.into_iter().enumerate() {
             let pose = entrance_pose(script.actor(role), &from[i], &start[i], t_s);
-            world.set_target(ids[i], stamp, &pose, &still);
+            world.set_live_target(ids[i], &pose, &still);
         }
         world.step();
     }

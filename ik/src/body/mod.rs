@@ -1,5 +1,5 @@
 //! The 3-point body solver: head and hand targets → a full normalized [`Pose`] and its
-//! velocities, VRIK-like (described in `ik-input.md`, written from scratch).
+//! velocities, in the manner of full-body VR IK solvers such as VRIK (written from scratch).
 //!
 //! Each [`BodySolver::solve`] runs these stages in order:
 //! 1. `sanitize_targets`: non-finite targets fall back to the last good ones;

@@ -1,12 +1,12 @@
-//! DualShock 4 input reports (layout: ik-input.md §"DualShock 4"; Linux hid-playstation and
-//! SDL's PS4 driver as its sources). Byte 0 of every buffer is the report ID.
+//! DualShock 4 input reports (layout after Linux `hid-sony` / `hid-playstation` and SDL's PS4
+//! driver). Byte 0 of every buffer is the report ID.
 //!
 //! - USB `0x01`, 64 bytes: common struct at byte 1 (L2 = buf\[8\], R2 = buf\[9\], gyro at 13).
 //! - Bluetooth full `0x11`, 78 bytes: common struct at byte 3 (L2 = buf\[10\]), CRC-32 at the end.
 //! - Bluetooth minimal `0x01`, 10 bytes: sticks, 3 button bytes, L2 = buf\[8\], R2 = buf\[9\].
 //!
 //! Not in the layout notes, so assumed and marked: the DS4 Bluetooth CRC uses the same seed
-//! (0xA1) and placement as the DualSense's (the notes state it for the DualSense only).
+//! (0xA1) and placement as the DualSense's (the references state it for the DualSense only).
 
 use super::HidDecodeError;
 use super::gamepad::{

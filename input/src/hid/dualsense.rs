@@ -1,11 +1,11 @@
-//! DualSense / DualSense Edge input reports (layout: ik-input.md §"DualSense"). Byte 0 of
-//! every buffer is the report ID.
+//! DualSense / DualSense Edge input reports (layout after Linux `hid-playstation`). Byte 0
+//! of every buffer is the report ID.
 //!
 //! - USB `0x01`, 64 bytes: common struct at byte 1 (L2 = buf\[5\], R2 = buf\[6\]).
 //! - Bluetooth full `0x31`, 78 bytes: common struct at byte 2 (L2 = buf\[6\]), CRC-32 at the end.
 //! - Bluetooth simple `0x01`, 10 bytes: sticks, 3 button bytes, L2 = buf\[8\], R2 = buf\[9\].
 //!
-//! Assumed, as the notes do not spell it out: the simple report's three button bytes use the
+//! Assumed, as the public references do not spell it out: the simple report's three button bytes use the
 //! DualShock 4 arrangement (hat + face, shoulders, PS/touchpad), as SDL treats it.
 
 use super::HidDecodeError;
@@ -123,7 +123,7 @@ mod tests {
     #[test]
     fn usb_and_bluetooth_decode_alike() {
         let usb = fixtures::usb();
-        // The raw indices the notes give: USB L2 = buf[5], R2 = buf[6].
+        // The raw indices the public layout gives: USB L2 = buf[5], R2 = buf[6].
         assert_eq!((usb[5], usb[6]), (51, 153));
         check(&decode_dualsense(&usb).expect("usb"));
         let bt = fixtures::bluetooth();

@@ -1,9 +1,9 @@
-//! PlayStation VR sensor reports (interface 4, 64 bytes, no report ID; layout from
-//! ik-input.md §"PSVR", after OpenHMD's drv_psvr).
+//! PlayStation VR sensor reports (interface 4, 64 bytes, no report ID; layout after
+//! OpenHMD's drv_psvr).
 //!
-//! Each report carries two IMU samples about 500 µs apart. Axes are remapped as the notes
-//! give (accel x = s\[1\], y = s\[0\], z = −s\[2\]; gyro the same) and scaled to m/s² and rad/s.
-//! Not stated in the notes, assumed: multi-byte fields are little-endian (as the other Sony
+//! Each report carries two IMU samples about 500 µs apart. Axes are remapped as OpenHMD
+//! does (accel x = s\[1\], y = s\[0\], z = −s\[2\]; gyro the same) and scaled to m/s² and rad/s.
+//! Not stated in the references, assumed: multi-byte fields are little-endian (as the other Sony
 //! devices), and the tick counter is a 1 MHz count that wraps at 24 bits.
 
 use glam::Vec3;

@@ -1,11 +1,11 @@
-//! Oculus Rift tracker reports (layout from ik-input.md §"Oculus Rift", after OpenHMD's
+//! Oculus Rift tracker reports (layout after OpenHMD's
 //! drv_oculus_rift). Byte 0 is the report ID.
 //!
 //! - DK2 / CV1: report `0x0B` (11), 64 bytes, up to 2 samples, timestamp in µs.
 //! - DK1: report `0x01`, 62 bytes, up to 3 samples, timestamp in ms.
 //!
 //! Each sample is accel then gyro, each 8 bytes packing three signed 21-bit values,
-//! scaled ×1e-4 to m/s² and rad/s. Not stated in the notes, assumed: samples within one
+//! scaled ×1e-4 to m/s² and rad/s. Not stated in the references, assumed: samples within one
 //! report are 1 ms apart starting at the report's timestamp; little-endian fields.
 
 use glam::Vec3;

@@ -2,7 +2,7 @@
 //! [`HidTrack`] decodes them into a frame, and a read error (device unplugged) is reported
 //! as [`HidStatus::Disconnected`] while the last frame is held.
 //!
-//! Not done, because ik-input.md does not give the byte layouts: the Rift keep-alive feature
+//! Not done, because the public references do not give the byte layouts: the Rift keep-alive feature
 //! report and the PS VR power-on / VR-mode commands. Without them a headset may stop
 //! streaming unless another program keeps it awake.
 

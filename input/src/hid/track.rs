@@ -6,7 +6,7 @@
 //! performer: +X to the performer's right, +Y up, +Z back toward the performer. Our avatar
 //! faces +Z with its left hand at +X, so that frame is ours turned half a turn about +Y
 //! ([`WORLD_FROM_DEVICE_AXES`]); a rotation the device measures is conjugated by it. The
-//! decoders' notes (ik-input.md) give the byte layouts, not the axes: this frame is assumed.
+//! decoders' public references give the byte layouts, not the axes: this frame is assumed.
 
 use glam::{Quat, Vec3};
 use pliant_avatar::RigidTransform;
