@@ -430,6 +430,19 @@ impl World {
             .collect())
     }
 
+    /// World transform of one simulated bone after the last step (at the bone's joint,
+    /// rotated as the bone), or `None` when the avatar is unknown or the bone has no body
+    /// (fingers, toes).
+    pub fn body_pose(&self, id: AvatarId, bone: HumanoidBone) -> Option<RigidTransform> {
+        let a = self.avatar(id).ok()?;
+        a.model
+            .parts()
+            .iter()
+            .zip(&a.current)
+            .find(|(p, _)| p.bone == bone)
+            .map(|(_, t)| *t)
+    }
+
     /// Like [`World::body_poses`] but blended between the last two steps by
     /// [`World::render_alpha`], for smooth rendering at any frame rate.
     pub fn interpolated_body_poses(

@@ -3,7 +3,7 @@
 
 mod common;
 
-use common::{bone_pose, two_avatars, world_with};
+use common::{two_avatars, world_with};
 use glam::{Quat, Vec3};
 use pliant_avatar::{HumanoidBone, PoseVelocity, mannequin};
 use pliant_sim::{AvatarConfig, Controller, GiftSpec, World, WorldConfig};
@@ -38,7 +38,9 @@ fn head_hit(controller: Controller, mass: f32, k_stiff: f32) -> Hit {
     for _ in 0..steps {
         world.set_target(id, world.time(), &rest, &still);
         world.step();
-        let head = bone_pose(&world, id, HumanoidBone::Head);
+        let head = world
+            .body_pose(id, HumanoidBone::Head)
+            .expect("bone has a body");
         track.push((head.transform_point(head_centre) - input_head).length());
         if let Some(g) = world.gifts().into_iter().find(|g| g.id == gift) {
             cube_vz_min = cube_vz_min.min(g.linear_velocity.z);
@@ -147,7 +149,10 @@ fn two_avatars_pushing_hands_together_do_not_interpenetrate() {
         } else {
             HumanoidBone::LeftHand
         };
-        bone_pose(&world, id, bone).translation
+        world
+            .body_pose(id, bone)
+            .expect("bone has a body")
+            .translation
     };
     eprintln!(
         "deepest interpenetration {deepest:.4} m, hands {:?} {:?}",
@@ -192,7 +197,10 @@ fn foot_pinning_keeps_the_feet_planted_under_a_head_hit() {
         for _ in 0..(1.5 / world.dt()) as usize {
             world.set_target(id, world.time(), &rest, &PoseVelocity::default());
             world.step();
-            let foot = bone_pose(&world, id, HumanoidBone::LeftFoot).translation;
+            let foot = world
+                .body_pose(id, HumanoidBone::LeftFoot)
+                .expect("bone has a body")
+                .translation;
             worst = worst.max((foot - foot_rest).length());
         }
         worst

@@ -3,13 +3,16 @@
 
 mod common;
 
-use common::{bone_pose, fast_arm, two_avatars, world_with};
+use common::{fast_arm, two_avatars, world_with};
 use glam::{Quat, Vec3};
 use pliant_avatar::{HumanoidBone, PoseVelocity};
 use pliant_sim::{Controller, GiftShape, GiftSpec, SpringSpec, TargetOutcome, World, WorldConfig};
 
 fn hand(world: &World, id: pliant_sim::AvatarId) -> Vec3 {
-    bone_pose(world, id, HumanoidBone::RightHand).translation
+    world
+        .body_pose(id, HumanoidBone::RightHand)
+        .expect("bone has a body")
+        .translation
 }
 
 /// Largest per-step hand movement over 3 s of the fast arm motion, switching controllers
@@ -250,14 +253,17 @@ fn a_hand_to_hand_spring_pulls_the_hands_together_and_detaches() {
     let at = Vec3::new(1.6, 0.9, 0.0);
     let (mut world, a, b, skeleton) = two_avatars(WorldConfig::default(), at);
     let palm = |world: &World, id, bone| {
-        bone_pose(world, id, bone).transform_point(
-            Vec3::X
-                * if bone == HumanoidBone::LeftHand {
-                    0.05
-                } else {
-                    -0.05
-                },
-        )
+        world
+            .body_pose(id, bone)
+            .expect("bone has a body")
+            .transform_point(
+                Vec3::X
+                    * if bone == HumanoidBone::LeftHand {
+                        0.05
+                    } else {
+                        -0.05
+                    },
+            )
     };
     let gap = |world: &World| {
         (palm(world, a, HumanoidBone::LeftHand) - palm(world, b, HumanoidBone::RightHand)).length()

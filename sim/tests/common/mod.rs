@@ -2,7 +2,7 @@
 #![allow(dead_code, reason = "each test binary uses a different subset")]
 
 use glam::{Quat, Vec3};
-use pliant_avatar::{HumanoidBone, Pose, PoseVelocity, RigidTransform, Skeleton, mannequin};
+use pliant_avatar::{HumanoidBone, Pose, PoseVelocity, Skeleton, mannequin};
 use pliant_sim::{AvatarConfig, AvatarId, Controller, World, WorldConfig};
 
 /// A fast joint-space arm motion: the right shoulder swings ±1 rad about the body's forward
@@ -76,17 +76,6 @@ pub fn rms_tracking_error(
         }
     }
     (sum / n.max(1) as f64).sqrt() as f32
-}
-
-/// The world transform of `bone`'s body.
-pub fn bone_pose(world: &World, id: AvatarId, bone: HumanoidBone) -> RigidTransform {
-    world
-        .body_poses(id)
-        .expect("avatar")
-        .into_iter()
-        .find(|(b, _)| *b == bone)
-        .expect("bone has a body")
-        .1
 }
 
 /// A world with two mannequins at rest (default controller), the second with its hips at
