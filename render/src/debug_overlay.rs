@@ -5,8 +5,8 @@
 use glam::{Mat4, Quat, Vec3, Vec4};
 
 use crate::mtoon::MtoonLayouts;
-use crate::mtoon::pipelines::SCENE_FORMAT;
 use crate::pipeline::SimplePipeline;
+use crate::scene_target::SCENE_FORMAT;
 use crate::shader::ShaderKind;
 
 /// A coloured world-space segment.

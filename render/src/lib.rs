@@ -43,6 +43,7 @@ pub mod offscreen;
 mod outline;
 mod pipeline;
 mod renderer;
+mod scene_target;
 mod shader;
 mod shadow;
 mod skinning;

@@ -5,7 +5,7 @@
 //! and outline pipelines, with their per-class depth writes and culling, have their own.)
 //! Also the bind-group layout entries every pass is made of.
 
-use crate::mtoon::pipelines::{DEPTH_FORMAT, SAMPLE_COUNT};
+use crate::scene_target::{DEPTH_FORMAT, SAMPLE_COUNT};
 
 /// How a simple pass draws.
 pub(crate) struct SimplePipeline<'a> {

@@ -6,8 +6,8 @@
 use glam::Vec3;
 
 use crate::mtoon::MtoonLayouts;
-use crate::mtoon::pipelines::SCENE_FORMAT;
 use crate::pipeline::SimplePipeline;
+use crate::scene_target::SCENE_FORMAT;
 use crate::shader::ShaderKind;
 
 /// One blob (`BlobInstance` in shadow.wgsl).

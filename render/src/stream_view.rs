@@ -7,10 +7,10 @@
 //! is stored byte-exact). The stream texture can also be registered as an egui texture or
 //! read back.
 
-use crate::mtoon::pipelines::{DEPTH_FORMAT, SAMPLE_COUNT, SCENE_FORMAT};
 use crate::pipeline::{
     BRANCH_PARAMS_USAGE, SimplePipeline, branch_params_entry, sampler_entry, texture_entry,
 };
+use crate::scene_target::{DEPTH_FORMAT, SAMPLE_COUNT, SCENE_FORMAT};
 use crate::shader::ShaderKind;
 
 /// The stream texture's format (bytes are sRGB-encoded by the composite shader).

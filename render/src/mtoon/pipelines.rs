@@ -3,14 +3,8 @@
 use crate::mesh::vertex_buffer_layout;
 use crate::mtoon::{AlphaClass, MaterialTextures};
 use crate::pipeline::{branch_params_entry, sampler_entry, texture_entry, uniform_entry};
+use crate::scene_target::{DEPTH_FORMAT, SAMPLE_COUNT, SCENE_FORMAT};
 use crate::shader::ShaderKind;
-
-/// The scene target's colour format: linear, premultiplied, with headroom for bright rims.
-pub(crate) const SCENE_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba16Float;
-/// The scene depth format.
-pub(crate) const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
-/// MSAA sample count of the scene target.
-pub(crate) const SAMPLE_COUNT: u32 = 4;
 
 /// Layouts of bind groups 0 (frame), 1 (skinning), 2 (material uniforms), 3 (textures).
 pub(crate) struct MtoonLayouts {
