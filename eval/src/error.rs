@@ -11,6 +11,9 @@ pub enum EvalError {
     /// An option is out of range or unknown.
     #[error("invalid option: {0}")]
     InvalidOption(String),
+    /// A scene could not be played (its event or step was refused).
+    #[error(transparent)]
+    Scene(#[from] pliant_scenes::SceneError),
     /// The avatar lacks a bone the evaluation measures.
     #[error("the avatar has no {0} bone")]
     MissingBone(pliant_avatar::HumanoidBone),

@@ -10,8 +10,8 @@ use pliant_ik::{BodySolver, SolverConfig};
 use pliant_sim::{AvatarId, GiftId, SpringId, SpringSpec, World};
 use serde::Serialize;
 
-use super::script::{ActorScript, Role, SceneEvent, SceneScript};
-use crate::error::EvalError;
+use crate::SceneError;
+use crate::script::{ActorScript, Role, SceneEvent, SceneScript};
 
 /// One avatar of the world bound to a role of the script.
 #[derive(Clone, Copy, Debug)]
@@ -172,7 +172,7 @@ impl SceneDriver {
         &mut self,
         world: &mut World,
         t_s: f64,
-    ) -> Result<Vec<FiredEvent>, EvalError> {
+    ) -> Result<Vec<FiredEvent>, SceneError> {
         let fired = self.fire_events(world, t_s)?;
         let dt = f64::from(world.dt());
         let stamp = world.time() + dt;
@@ -193,7 +193,7 @@ impl SceneDriver {
         &mut self,
         world: &mut World,
         t_s: f64,
-    ) -> Result<Vec<FiredEvent>, EvalError> {
+    ) -> Result<Vec<FiredEvent>, SceneError> {
         let due: Vec<_> = self
             .script
             .events_between(self.fired_until_s, t_s)
@@ -213,7 +213,7 @@ impl SceneDriver {
         Ok(fired)
     }
 
-    fn apply(&mut self, world: &mut World, event: &SceneEvent) -> Result<String, EvalError> {
+    fn apply(&mut self, world: &mut World, event: &SceneEvent) -> Result<String, SceneError> {
         let subject = self.avatar(Role::Subject);
         let partner = self.avatar(Role::Partner);
         match event {
@@ -221,13 +221,13 @@ impl SceneDriver {
                 subject_hand,
                 partner_hand,
             } => {
-                let wrist = |id: AvatarId, bone: &HumanoidBone| -> Result<Vec3, EvalError> {
+                let wrist = |id: AvatarId, bone: &HumanoidBone| -> Result<Vec3, SceneError> {
                     world
                         .body_poses(id)?
                         .into_iter()
                         .find(|(b, _)| b == bone)
                         .map(|(_, p)| p.translation)
-                        .ok_or(EvalError::MissingBone(*bone))
+                        .ok_or(SceneError::MissingBone(*bone))
                 };
                 let gap = (wrist(subject, subject_hand)? - wrist(partner, partner_hand)?).length();
                 if gap > SceneEvent::MAX_SPRING_GAP_M {

@@ -1,7 +1,7 @@
 //! What a scene is made of, as plain data: two actors placed facing each other, each with
 //! timed head and hand paths (world frame), timed events (springs, gifts, k_stiff), and the
 //! probes that say what to measure. Nothing here touches the simulation; the
-//! [`SceneDriver`](super::SceneDriver) plays a script into a `pliant_sim::World`, headless
+//! [`SceneDriver`](crate::SceneDriver) plays a script into a `pliant_sim::World`, headless
 //! or live in the app.
 
 use glam::Vec3;
@@ -257,7 +257,7 @@ pub struct Contest {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct SceneScript {
     /// Which scene of the library.
-    pub scene: super::SceneId,
+    pub scene: crate::SceneId,
     /// Unique label of this variant (`slap-weak-k9`), also the file stem.
     pub label: String,
     /// One sentence for people.

@@ -6,23 +6,14 @@
 //! each probed bone's displacement from its input pose, who wins a pull or a push) and
 //! written as a CSV per scene plus a rendered contact sheet.
 //!
-//! A scene is data ([`SceneScript`]: placed actors with timed head and hand paths, timed
-//! events, probes); [`SceneDriver`] plays one into any `pliant_sim::World`, which is how
-//! the app replays the same scenes live.
+//! The scenes themselves (scripts, library, driver) live in `pliant-scenes`, which the app
+//! uses to replay the same scenes live; this module measures them. The scene types its
+//! report names are re-exported here.
 
-mod driver;
-mod library;
 mod pictures;
 mod record;
-mod script;
 
-pub use driver::{
-    ActorBinding, ENTRANCE_S, FiredEvent, SceneDriver, entrance_pose, place_pose, waiting_place,
-};
-pub use library::SceneId;
-pub use script::{
-    ActorScript, Contest, Ease, EffectorPath, Key, Probe, Role, SceneEvent, SceneScript, TimedEvent,
-};
+pub use pliant_scenes::{FiredEvent, Role, SceneId, SceneScript};
 
 use std::fmt;
 use std::path::PathBuf;

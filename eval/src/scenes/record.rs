@@ -7,10 +7,11 @@ use pliant_avatar::{HumanoidBone, Pose, PoseVelocity, RigidTransform, Skeleton};
 use pliant_sim::body::PartShape;
 use pliant_sim::{AvatarConfig, AvatarId, Controller, GiftInfo, World};
 
-use super::driver::{
-    ActorBinding, ENTRANCE_S, FiredEvent, SceneDriver, entrance_pose, waiting_place,
+use pliant_scenes::{
+    ActorBinding, ENTRANCE_S, FiredEvent, Role, SceneDriver, SceneScript, entrance_pose,
+    waiting_place,
 };
-use super::script::{Role, SceneScript};
+
 use super::{ProbeResult, SceneRun, ScenesOptions};
 use crate::error::EvalError;
 use crate::warmup::{self, Start};

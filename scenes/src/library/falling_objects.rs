@@ -7,7 +7,7 @@ use pliant_sim::{GiftShape, GiftSpec};
 
 use super::SceneId;
 use super::stage::{probe, script, stage};
-use crate::scenes::script::{Role, SceneEvent, SceneScript, TimedEvent};
+use crate::script::{Role, SceneEvent, SceneScript, TimedEvent};
 
 /// Seconds a dropped object stays before it is removed (so the phases do not mix).
 const OBJECT_LIFETIME_S: f32 = 2.2;

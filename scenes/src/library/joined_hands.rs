@@ -6,9 +6,7 @@ use pliant_avatar::{HumanoidBone, Skeleton};
 
 use super::SceneId;
 use super::stage::{Placed, probe, right_hand_edge_on, script, stage};
-use crate::scenes::script::{
-    Contest, Ease, EffectorPath, Role, SceneEvent, SceneScript, TimedEvent,
-};
+use crate::script::{Contest, Ease, EffectorPath, Role, SceneEvent, SceneScript, TimedEvent};
 
 /// What the joined right hands do.
 #[derive(Clone, Copy, PartialEq)]

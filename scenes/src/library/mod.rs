@@ -12,7 +12,7 @@ mod strikes;
 use pliant_avatar::Skeleton;
 use serde::{Deserialize, Serialize};
 
-use super::script::SceneScript;
+use crate::script::SceneScript;
 use joined_hands::JoinedHands;
 
 /// The scenes of the paper's §4.2 that the library plays.
@@ -94,7 +94,7 @@ impl SceneId {
     ///
     /// # Example
     /// ```
-    /// use pliant_eval::scenes::SceneId;
+    /// use pliant_scenes::SceneId;
     /// assert_eq!(SceneId::parse("handshake"), Some(SceneId::Handshake));
     /// assert_eq!(SceneId::parse("Hug"), Some(SceneId::Hug));
     /// assert_eq!(SceneId::parse("wave"), None);

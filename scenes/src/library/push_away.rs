@@ -9,7 +9,7 @@ use super::SceneId;
 use super::stage::{
     chest_bone, left_palm_forward, probe, right_hand_edge_on, right_palm_forward, script, stage,
 };
-use crate::scenes::script::{Contest, Ease, EffectorPath, Role, SceneScript};
+use crate::script::{Contest, Ease, EffectorPath, Role, SceneScript};
 
 /// Left hand: fingers forward, palm toward the body's mid-plane (the mirror of
 /// [`right_hand_edge_on`]).

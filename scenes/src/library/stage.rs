@@ -11,7 +11,7 @@ use pliant_ik::motions::neutral_targets;
 use pliant_sim::Controller;
 
 use super::SceneId;
-use crate::scenes::script::{ActorScript, EffectorPath, Probe, Role, SceneScript};
+use crate::script::{ActorScript, EffectorPath, Probe, Role, SceneScript};
 
 /// How far the scenes' resting hands sit from the tracking stance's (`neutral_targets`),
 /// own frame, mannequin metres: lower and closer to the body.

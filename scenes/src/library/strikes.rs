@@ -9,7 +9,7 @@ use super::stage::{
     chest_bone, left_palm_forward, probe, right_hand_edge_on, right_palm_down_forward,
     right_palm_forward, script, stage,
 };
-use crate::scenes::script::{Ease, EffectorPath, Role, SceneScript};
+use crate::script::{Ease, EffectorPath, Role, SceneScript};
 
 pub(super) fn high_five(subject: &Skeleton, partner: &Skeleton) -> SceneScript {
     let (a, b) = stage(subject, partner, 0.75);

@@ -1,7 +1,7 @@
 //! Scenes panel: the paper's §4.2 scenes as presets, played live with the scripted partner
 //! in slot 1 and, in slot 0, either the scene's own script or the performer's motion.
 
-use pliant_eval::scenes::SceneId;
+use pliant_scenes::SceneId;
 
 use super::PanelCx;
 use crate::runtime::{Command, ScenePreset, SubjectMotion};
