@@ -16,7 +16,7 @@ use crate::reflex::ReflexState;
 use crate::rig::{ColliderSetup, Rig};
 use crate::robustness::{TargetOutcome, is_blown_up, sanitize_target};
 use crate::target::{TargetSample, TargetTrack, blend_pose, mean_velocity};
-use crate::tracking::TrackingSim;
+use crate::tracking::{TrackingSim, tracking_root};
 
 /// Counters of one avatar's input and recovery events.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -457,20 +457,4 @@ fn finite_difference(a: &RigidTransform, b: &RigidTransform, dt: f32) -> (Vec3, 
         (b.translation - a.translation) * inv,
         delta.to_scaled_axis() * inv,
     )
-}
-
-/// The tracking sim's root gains: ×factor, or with `critical` the dampers ×sqrt(factor)
-/// (the root PD's own ratio D/P is kept, as eq. 6 has no inertia for the root).
-pub(crate) fn tracking_root(
-    root: crate::config::RootGains,
-    factor: f32,
-    critical: bool,
-) -> crate::config::RootGains {
-    let d = if critical { factor.sqrt() } else { factor };
-    crate::config::RootGains {
-        linear_p: root.linear_p * factor,
-        linear_d: root.linear_d * d,
-        angular_p: root.angular_p * factor,
-        angular_d: root.angular_d * d,
-    }
 }

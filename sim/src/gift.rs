@@ -12,10 +12,7 @@ use rapier3d::prelude::{
 use serde::{Deserialize, Serialize};
 
 use crate::error::SimError;
-
-/// Identifies a gift for its whole life (never reused).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
-pub struct GiftId(pub u64);
+use crate::ids::GiftId;
 
 /// The shape of a gift, in its own frame (centred on its origin).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]

@@ -7,8 +7,8 @@ use pliant_avatar::HumanoidBone;
 use rapier3d::prelude::PhysicsWorld;
 use serde::Serialize;
 
-use crate::gift::{GiftId, GiftSet};
-use crate::world::AvatarId;
+use crate::gift::GiftSet;
+use crate::ids::{AvatarId, GiftId};
 
 /// Tag of an avatar collider's `user_data` (bits 120..128); bits 32..64 hold the avatar
 /// slot, bits 0..32 the part index.

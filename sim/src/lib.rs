@@ -32,6 +32,7 @@ mod config;
 mod error;
 mod gift;
 mod hit;
+mod ids;
 mod kinematics;
 mod main_drive;
 mod pin;
@@ -48,9 +49,10 @@ pub use config::{
     WorldConfig,
 };
 pub use error::SimError;
-pub use gift::{GiftId, GiftInfo, GiftShape, GiftSpec};
+pub use gift::{GiftInfo, GiftShape, GiftSpec};
 pub use hit::HitEvent;
+pub use ids::{AvatarId, GiftId, SpringId, StaticId};
 pub use kinematics::DriveTargets;
 pub use robustness::{TargetOutcome, TargetRejection};
-pub use spring::{SpringAnchors, SpringEnd, SpringId, SpringSpec};
-pub use world::{AvatarId, MAX_AVATARS, StaticId, World, WorldStats};
+pub use spring::{SpringAnchors, SpringEnd, SpringSpec};
+pub use world::{MAX_AVATARS, World, WorldStats};

@@ -19,12 +19,7 @@ use rapier3d::prelude::{
 };
 use serde::{Deserialize, Serialize};
 
-use crate::gift::GiftId;
-use crate::world::AvatarId;
-
-/// Identifies an attached spring.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
-pub struct SpringId(pub u64);
+use crate::ids::{AvatarId, GiftId};
 
 /// One end of a spring.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]

@@ -88,10 +88,21 @@ impl TrackingSim {
     }
 }
 
+/// The tracking sim's root gains: ×factor, or with `critical` the dampers ×sqrt(factor)
+/// (the root PD's own ratio D/P is kept, as eq. 6 has no inertia for the root).
+pub(crate) fn tracking_root(root: RootGains, factor: f32, critical: bool) -> RootGains {
+    let d = if critical { factor.sqrt() } else { factor };
+    RootGains {
+        linear_p: root.linear_p * factor,
+        linear_d: root.linear_d * d,
+        angular_p: root.angular_p * factor,
+        angular_d: root.angular_d * d,
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::avatar::tracking_root;
     use crate::body::gains::{gains_for, tracking_gains};
     use crate::config::{BodyConfig, SimConfig, WorldConfig};
     use glam::Quat;

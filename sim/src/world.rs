@@ -9,26 +9,19 @@ use rapier3d::prelude::{
     ColliderBuilder, Group, ImpulseJointHandle, IntegrationParameters, InteractionGroups,
     InteractionTestMode, PhysicsWorld, Pose as RapierPose, RigidBodyBuilder, RigidBodyHandle,
 };
-use serde::{Deserialize, Serialize};
+use serde::Serialize;
 
 use crate::avatar::{AvatarCounters, AvatarSim};
 use crate::body::PartShape;
 use crate::body::gains::PdGains;
 use crate::config::{AvatarConfig, Controller, WorldConfig};
 use crate::error::SimError;
-use crate::gift::{GiftId, GiftInfo, GiftSet, GiftSpec};
+use crate::gift::{GiftInfo, GiftSet, GiftSpec};
 use crate::hit::{HitEvent, HitTracker, avatar_user_data};
+use crate::ids::{AvatarId, GiftId, SpringId, StaticId};
 use crate::rig::ColliderSetup;
 use crate::robustness::TargetOutcome;
-use crate::spring::{self, SpringEnd, SpringId, SpringSpec};
-
-/// Identifies an avatar in a [`World`].
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
-pub struct AvatarId(pub u32);
-
-/// Identifies a static box.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
-pub struct StaticId(pub u32);
+use crate::spring::{self, SpringEnd, SpringSpec};
 
 /// Counters for the app's status line and the tests.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]

@@ -1,42 +1,10 @@
-//! Typed access to OSC message arguments under VMC's rules, and the error for a datagram or
-//! message that breaks them: too few arguments or a wrong type is malformed; extra
-//! arguments are ignored.
+//! Typed access to OSC message arguments under VMC's rules: too few arguments or a wrong
+//! type is malformed; extra arguments are ignored.
 
 use glam::{Quat, Vec3};
 use rosc::OscType;
 
-use super::decode::MAX_BUNDLE_DEPTH;
-
-/// Why a datagram or message was rejected.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
-pub enum MalformedError {
-    /// The bytes are not an OSC packet.
-    #[error("not an OSC packet: {0}")]
-    NotOsc(String),
-    /// Bundles are nested deeper than [`MAX_BUNDLE_DEPTH`].
-    #[error("bundles nested deeper than {MAX_BUNDLE_DEPTH}")]
-    TooDeep,
-    /// A known VMC address came with too few arguments.
-    #[error("{address}: expected at least {expected} arguments, got {got}")]
-    TooFewArguments {
-        /// The OSC address.
-        address: String,
-        /// The minimum.
-        expected: usize,
-        /// What arrived.
-        got: usize,
-    },
-    /// A known VMC address came with an argument of the wrong type.
-    #[error("{address}: argument {index} should be {expected}")]
-    WrongType {
-        /// The OSC address.
-        address: String,
-        /// Zero-based argument index.
-        index: usize,
-        /// The expected OSC type.
-        expected: &'static str,
-    },
-}
+use super::malformed::MalformedError;
 
 /// Typed access to a message's arguments with VMC's error rules.
 pub(crate) struct Args<'a> {

@@ -8,11 +8,7 @@ use glam::{Quat, Vec3};
 use rosc::{OscMessage, OscPacket};
 
 use super::args::Args;
-pub use super::args::MalformedError;
-
-/// Bundles nested deeper than this are refused (VirtualMotionCapture nests one level; the cap
-/// keeps a hostile datagram from recursing deep into the OSC decoder).
-pub const MAX_BUNDLE_DEPTH: usize = 8;
+pub use super::malformed::{MAX_BUNDLE_DEPTH, MalformedError};
 
 /// Which tracked device a `/VMC/Ext/{Hmd,Con,Tra}/Pos` message describes.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]

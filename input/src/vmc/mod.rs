@@ -3,6 +3,7 @@
 
 mod args;
 pub mod decode;
+mod malformed;
 pub mod mirror;
 pub mod receiver;
 pub mod roles;
