@@ -6,7 +6,7 @@ use std::collections::BTreeMap;
 use glam::{Vec2, Vec4};
 use serde::Deserialize;
 
-use crate::{Node, mtoon::srgb_to_linear};
+use crate::{Node, color::srgb_to_linear};
 
 /// The VRM 1.0 preset expression names.
 pub const PRESET_NAMES: [&str; 18] = [

@@ -5,7 +5,7 @@ use std::collections::BTreeMap;
 
 use serde::Deserialize;
 
-use crate::{HumanoidBone, load::LoadError};
+use crate::{HumanoidBone, gltf_io::LoadError};
 
 /// Which glTF node carries each humanoid bone.
 #[derive(Clone, Debug, PartialEq, Eq, serde::Serialize)]

@@ -40,7 +40,9 @@
 //! ```
 
 mod avatar;
+mod color;
 pub mod expression;
+mod gltf_io;
 mod humanoid;
 mod humanoid_bone;
 mod load;
@@ -57,12 +59,13 @@ mod skinning;
 pub mod spring_bone;
 pub mod spring_bone_sim;
 mod summary;
+mod texture;
 
 pub use avatar::{Avatar, AvatarFormat};
 pub use expression::Expression;
+pub use gltf_io::LoadError;
 pub use humanoid::Humanoid;
 pub use humanoid_bone::{HumanoidBone, Side};
-pub use load::LoadError;
 pub use material::{Image, Material, Texture};
 pub use mesh::{Mesh, MeshInstance, MorphTarget, Primitive, Skin};
 pub use meta::Meta;

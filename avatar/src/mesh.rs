@@ -3,7 +3,7 @@
 use glam::{Mat4, Vec2, Vec3, Vec4};
 use gltf::json::{self, accessor::Type, mesh::Semantic, validation::Checked};
 
-use crate::load::{
+use crate::gltf_io::{
     LoadError,
     accessor::{BufferData, read_f32, read_u32},
     check_index,

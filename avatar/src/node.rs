@@ -3,7 +3,7 @@
 
 use glam::{Mat4, Quat, Vec3};
 
-use crate::load::{LoadError, check_index};
+use crate::gltf_io::{LoadError, check_index};
 
 /// One glTF node with its rest transform as stored in the file (parent space, file axes).
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]

@@ -118,16 +118,7 @@ impl GpuModel {
                 let sampler_settings = m
                     .base_color_texture
                     .and_then(|r| avatar.textures.get(r.texture))
-                    .map_or(
-                        Sampler {
-                            mag_filter: Filter::Linear,
-                            min_filter: Filter::Linear,
-                            mipmaps: true,
-                            wrap_u: Wrap::Repeat,
-                            wrap_v: Wrap::Repeat,
-                        },
-                        |t| t.sampler,
-                    );
+                    .map_or(Sampler::GLTF_DEFAULT, |t| t.sampler);
                 let index = match samplers.iter().position(|(s, _)| *s == sampler_settings) {
                     Some(i) => i,
                     None => {
@@ -160,16 +151,7 @@ impl GpuModel {
         // The glTF default material, for primitives without one.
         let default_material = materials.len();
         {
-            let sampler = create_sampler(
-                device,
-                Sampler {
-                    mag_filter: Filter::Linear,
-                    min_filter: Filter::Linear,
-                    mipmaps: true,
-                    wrap_u: Wrap::Repeat,
-                    wrap_v: Wrap::Repeat,
-                },
-            );
+            let sampler = create_sampler(device, Sampler::GLTF_DEFAULT);
             let slots = default_slots(defaults);
             materials.push(GpuMaterial::new(
                 device,

@@ -14,9 +14,9 @@ use std::io::Cursor;
 use gltf::json;
 use rayon::prelude::*;
 
-use super::LoadError;
-use super::accessor::BufferData;
-use super::buffers::{Base, UriError, read_uri};
+use crate::gltf_io::LoadError;
+use crate::gltf_io::accessor::BufferData;
+use crate::gltf_io::buffers::{Base, UriError, read_uri};
 use crate::material::{ColorSpace, Image};
 
 /// Longest side of one image, in pixels (the largest texture common GPUs accept).

@@ -3,14 +3,10 @@
 //! The steps: split the container ([`glb`]), parse the JSON with the `gltf` crate *without*
 //! validation (a VRM's `extensionsRequired: ["VRMC_vrm"]` fails the validating parse), import
 //! buffers (only the file's own bytes for `.vrm`/`.glb`, see [`buffers`]), read every
-//! accessor with checked bounds ([`accessor`]), decode images in parallel under a memory
+//! accessor with checked bounds ([`crate::gltf_io::accessor`]), decode images in parallel under a memory
 //! budget ([`images`]), read the VRM extensions of the file's version into the
 //! version-neutral model, and finally refuse a body no solver can work with ([`plausible`]).
 
-pub(crate) mod accessor;
-pub(crate) mod buffers;
-mod error;
-mod glb;
 mod images;
 mod plausible;
 
@@ -19,14 +15,12 @@ use std::path::Path;
 use glam::Quat;
 use serde::Deserialize;
 
-pub use error::LoadError;
-pub(crate) use error::check_index;
-
+use crate::gltf_io::buffers::{self, Base};
+use crate::gltf_io::{LoadError, glb};
 use crate::{
     Avatar, AvatarFormat, HumanoidBone, Skeleton, SkeletonError, avatar::root_turn, expression,
-    humanoid, material, mesh, meta, mtoon, node, spring_bone,
+    humanoid, material, mesh, meta, mtoon, node, spring_bone, texture,
 };
-use buffers::Base;
 
 impl Avatar {
     /// Loads an avatar from the bytes of a `.vrm`/`.glb` file (or `.gltf` JSON whose buffers
@@ -167,7 +161,7 @@ fn load_bytes(bytes: &[u8], base: Base<'_>) -> Result<Avatar, LoadError> {
     warnings.extend(mesh_warnings);
     warnings.extend(image_warnings);
     let mesh_instances = mesh::mesh_instances(&nodes, &meshes, &skins)?;
-    let textures = material::read_textures(root)?;
+    let textures = texture::read_textures(root)?;
     let mut materials = material::read_materials(root)?;
 
     let morph_counts: Vec<usize> = meshes.iter().map(|m| m.morph_target_count()).collect();
@@ -182,7 +176,7 @@ fn load_bytes(bytes: &[u8], base: Base<'_>) -> Result<Avatar, LoadError> {
             for (i, m) in materials.iter_mut().enumerate() {
                 let ext = root.materials[i].extensions.as_ref();
                 if let Some(v) = ext.and_then(|e| e.others.get("VRMC_materials_mtoon")) {
-                    m.mtoon = mtoon::from_vrm1(v, textures.len(), i, &mut warnings);
+                    m.mtoon = mtoon::vrm1::from_vrm1(v, textures.len(), i, &mut warnings);
                 }
             }
             (
@@ -244,7 +238,7 @@ fn apply_vrm0_materials(
     warnings: &mut Vec<String>,
 ) {
     let Some(value) = value else { return };
-    let props = match Vec::<mtoon::Vrm0MaterialProperties>::deserialize(value) {
+    let props = match Vec::<mtoon::vrm0::Vrm0MaterialProperties>::deserialize(value) {
         Ok(p) => p,
         Err(e) => {
             warnings.push(format!(
@@ -253,10 +247,10 @@ fn apply_vrm0_materials(
             return;
         }
     };
-    let offsets = mtoon::render_queue_offsets(&props);
+    let offsets = mtoon::vrm0::render_queue_offsets(&props);
     for (i, p) in props.iter().enumerate() {
         match materials.get_mut(i) {
-            Some(m) => mtoon::apply_vrm0(p, offsets[i], m, texture_count, warnings),
+            Some(m) => mtoon::vrm0::apply_vrm0(p, offsets[i], m, texture_count, warnings),
             None => warnings.push(format!(
                 "VRM materialProperties[{i}] has no glTF material; ignored"
             )),

@@ -5,7 +5,7 @@
 
 use glam::{Mat4, Vec3};
 
-use super::LoadError;
+use crate::gltf_io::LoadError;
 use crate::{Avatar, HumanoidBone};
 
 /// Shortest and tallest plausible avatar, metres.
