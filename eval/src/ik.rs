@@ -8,12 +8,10 @@
 
 use std::time::Instant;
 
-use glam::Vec3;
+use glam::{Quat, Vec3};
 use pliant_avatar::{HumanoidBone, Pose, RigidTransform, Skeleton, mannequin};
-
-use crate::geometry::{perpendicular, rotation_angle, unit_or};
-use crate::motions::Motion;
-use crate::{BodySolver, SolverConfig, ThreePointTargets};
+use pliant_ik::motions::Motion;
+use pliant_ik::{BodySolver, SolverConfig, ThreePointTargets};
 
 /// Input rate the motions are sampled at (a VR headset's 90 Hz).
 pub const EVAL_RATE_HZ: f64 = 90.0;
@@ -132,8 +130,9 @@ fn bend_direction(
     end: HumanoidBone,
 ) -> Option<Vec3> {
     let r = world[root.index()].translation;
-    let axis = unit_or(world[end.index()].translation - r, Vec3::ZERO);
-    let offset = perpendicular(world[mid.index()].translation - r, axis);
+    let axis = (world[end.index()].translation - r).normalize_or_zero();
+    let v = world[mid.index()].translation - r;
+    let offset = v - axis * v.dot(axis);
     (offset.length() > 1e-4).then(|| offset / offset.length())
 }
 
@@ -275,6 +274,11 @@ pub fn evaluate_motion(
     }
     report.solve_us_median = median(&mut times.clone());
     (report, times)
+}
+
+/// The rotation angle of a unit quaternion, in `[0, π]`.
+fn rotation_angle(q: Quat) -> f32 {
+    2.0 * q.w.abs().clamp(0.0, 1.0).acos()
 }
 
 /// Median of the values (0 for none).

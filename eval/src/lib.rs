@@ -22,6 +22,7 @@ mod avatar_ref;
 mod csv;
 mod error;
 pub mod hit;
+pub mod ik;
 mod input;
 pub mod matrix;
 mod method;

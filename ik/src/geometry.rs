@@ -90,7 +90,8 @@ pub(crate) fn twist_angle(q: Quat, axis: Vec3) -> f32 {
         .atan2(twist.w)
 }
 
-/// The rotation angle of a unit quaternion, in `[0, π]`.
+/// The rotation angle of a unit quaternion, in `[0, π]` (the solver's tests measure with it).
+#[cfg(test)]
 pub(crate) fn rotation_angle(q: Quat) -> f32 {
     2.0 * q.w.abs().clamp(0.0, 1.0).acos()
 }

@@ -2,9 +2,9 @@
 //! normalized humanoid [`Pose`](pliant_avatar::Pose) with joint velocities, the input the
 //! physics follows. Owns the analytic [`two_bone`] solver, [`fabrik`] with cone and twist
 //! limits, the VRIK-like 3-point [`BodySolver`], [`calibrate`] (avatar scale from a T-pose),
-//! pose [`velocity`] estimation, the scripted test [`motions`] and the `eval ik` report
-//! ([`eval`]). Depends only on `pliant-avatar`; it must not depend on the sim, input,
-//! render or app crates.
+//! pose [`velocity`] estimation and the scripted test [`motions`] (measured by
+//! `pliant-eval`'s `eval ik`). Depends only on `pliant-avatar`; it must not depend on the
+//! sim, input, render, eval or app crates.
 //!
 //! World convention (all of pliant): metres, right-handed, +Y up, the avatar faces +Z and
 //! its left hand is at +X. Target orientations are bone world rotations in the normalized
@@ -27,7 +27,6 @@
 
 mod body;
 mod calibration;
-pub mod eval;
 pub mod fabrik;
 mod geometry;
 pub mod motions;
@@ -38,4 +37,3 @@ pub use body::{
     BodySolver, ExtraTargets, SolvedPose, SolverConfig, SteppingConfig, ThreePointTargets,
 };
 pub use calibration::{CalibrationError, TPoseSample, calibrate};
-pub use eval::IkEvalReport;

@@ -131,7 +131,7 @@ pub struct CommonEvalArgs {
 /// Runs the evaluation and prints its report.
 pub fn run(args: &EvalArgs) -> Result<(), CliError> {
     match &args.which {
-        EvalWhich::Ik { json } => print_fields(&pliant_ik::eval::run(), *json),
+        EvalWhich::Ik { json } => print_fields(&pliant_eval::ik::run(), *json),
         EvalWhich::Tracking {
             common,
             input,
