@@ -19,6 +19,7 @@
 #![cfg_attr(test, allow(clippy::unwrap_used))]
 
 mod avatar_ref;
+pub mod bench;
 mod csv;
 mod error;
 pub mod hit;

@@ -5,7 +5,7 @@
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use pliant_avatar::mannequin;
-use pliant_sim::bench::scripted_arm_motion;
+use pliant_ik::motions::arm_swing;
 use pliant_sim::{AvatarConfig, Controller, World, WorldConfig};
 
 fn step_bench(c: &mut Criterion, name: &str, controller: Controller) {
@@ -21,7 +21,7 @@ fn step_bench(c: &mut Criterion, name: &str, controller: Controller) {
     c.bench_function(name, |b| {
         b.iter(|| {
             let t = world.time();
-            let (pose, velocity) = scripted_arm_motion(&skeleton, t);
+            let (pose, velocity) = arm_swing(&skeleton, t);
             world.set_target(id, t, &pose, &velocity);
             world.step();
         })

@@ -2,7 +2,7 @@
 //! body model from any avatar's normalized skeleton (and skinned vertices when it has them),
 //! runs the collision-free tracking simulation with 1000× gains beside the main simulation,
 //! feeds the tracking torques forward into the main one with a weak implicit PD, and offers
-//! the four controllers of the paper, gift objects, hit events, springs and a benchmark.
+//! the four controllers of the paper, gift objects, hit events and springs.
 //! Depends only on `pliant-avatar` (and rapier3d); never on ik, input, render or app.
 //!
 //! # Quick start
@@ -26,7 +26,6 @@
 
 mod articulated;
 mod avatar;
-pub mod bench;
 pub mod body;
 mod config;
 mod error;

@@ -27,7 +27,7 @@ pub enum BenchTarget {
 pub fn run(args: &BenchArgs) -> Result<(), CliError> {
     match args.target {
         BenchTarget::Sim { json } => {
-            let report = pliant_sim::bench::run(&pliant_sim::bench::BenchOptions::default());
+            let report = pliant_eval::bench::run(&pliant_eval::bench::BenchOptions::default());
             print_fields(&report, json)
         }
     }

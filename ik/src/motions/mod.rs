@@ -5,9 +5,11 @@
 //! Every motion starts and ends in (or at rest at) a neutral stance and scales with the
 //! skeleton, so it works for any avatar. Time outside `0..duration` clamps to the ends.
 
+mod arm_swing;
 mod gestures;
 mod sweep;
 
+pub use arm_swing::arm_swing;
 pub use sweep::Sweep;
 
 use glam::{Quat, Vec3};

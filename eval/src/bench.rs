@@ -1,17 +1,15 @@
-//! Whole-scene benchmarks behind `pliant bench sim [--json]`: the dual step of one default
+//! `pliant bench sim [--json]`: whole-scene physics numbers: the dual step of one default
 //! avatar under PLIANT during a scripted 10 s arm motion (no objects), and the real-time
 //! factor of a 2-avatar + 100-gift scene. Single thread, wall-clock timing of each step.
 //! (Criterion micro-benches of the same step live in `sim/benches/`.)
 
 use std::time::Instant;
 
-use glam::{Quat, Vec3};
-use pliant_avatar::{HumanoidBone, Pose, PoseVelocity, Skeleton, mannequin};
+use glam::Vec3;
+use pliant_avatar::{HumanoidBone, mannequin};
+use pliant_ik::motions::arm_swing;
+use pliant_sim::{AvatarConfig, Controller, GiftShape, GiftSpec, World, WorldConfig};
 use serde::{Deserialize, Serialize};
-
-use crate::config::{AvatarConfig, Controller, WorldConfig};
-use crate::gift::{GiftShape, GiftSpec};
-use crate::world::World;
 
 /// What to run.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -59,30 +57,6 @@ pub struct BenchReport {
     pub main_pgs_iterations: usize,
 }
 
-/// The benchmark's scripted arm motion (both arms, shoulder and elbow, 1.2 Hz), with exact
-/// angular velocities; also used by the criterion benches.
-pub fn scripted_arm_motion(skeleton: &Skeleton, t: f64) -> (Pose, PoseVelocity) {
-    let w = std::f64::consts::TAU * 1.2;
-    let (s, c) = ((w * t).sin() as f32, (w * t).cos() as f32);
-    let wf = w as f32;
-    let mut pose = skeleton.rest_pose();
-    let mut velocity = PoseVelocity::default();
-    for (upper, lower, sign) in [
-        (
-            HumanoidBone::RightUpperArm,
-            HumanoidBone::RightLowerArm,
-            1.0,
-        ),
-        (HumanoidBone::LeftUpperArm, HumanoidBone::LeftLowerArm, -1.0),
-    ] {
-        pose.set_rotation(upper, Quat::from_rotation_z(sign * 0.9 * s));
-        velocity.angular[upper.index()] = Vec3::Z * sign * 0.9 * wf * c;
-        pose.set_rotation(lower, Quat::from_rotation_y(-sign * 0.6 * (1.0 - c)));
-        velocity.angular[lower.index()] = Vec3::Y * -sign * 0.6 * wf * s;
-    }
-    (pose, velocity)
-}
-
 fn median_and_p90(mut v: Vec<f64>) -> (f64, f64) {
     if v.is_empty() {
         return (0.0, 0.0);
@@ -105,7 +79,7 @@ pub fn run(options: &BenchOptions) -> BenchReport {
         dual.reserve(steps);
         for _ in 0..steps {
             let t = world.time();
-            let (pose, velocity) = scripted_arm_motion(&skeleton, t);
+            let (pose, velocity) = arm_swing(&skeleton, t);
             world.set_target(id, t, &pose, &velocity);
             let start = Instant::now();
             world.step();
@@ -137,7 +111,7 @@ pub fn run(options: &BenchOptions) -> BenchReport {
     for step in 0..steps {
         let t = world.time();
         for &(id, x) in &ids {
-            let (mut pose, velocity) = scripted_arm_motion(&skeleton, t);
+            let (mut pose, velocity) = arm_swing(&skeleton, t);
             pose.hips_position.x += x;
             world.set_target(id, t, &pose, &velocity);
         }
