@@ -27,6 +27,7 @@
 mod articulated;
 mod avatar;
 pub mod body;
+mod collision;
 mod config;
 mod error;
 mod gift;
@@ -39,10 +40,12 @@ mod reflex;
 mod rig;
 mod robustness;
 mod spring;
+mod stats;
 mod target;
 mod tracking;
 mod world;
 
+pub use collision::MAX_AVATARS;
 pub use config::{
     AvatarConfig, BodyConfig, Controller, GainRule, Limits, LoadReflex, RootGains, SimConfig,
     WorldConfig,
@@ -54,4 +57,5 @@ pub use ids::{AvatarId, GiftId, SpringId, StaticId};
 pub use kinematics::DriveTargets;
 pub use robustness::{TargetOutcome, TargetRejection};
 pub use spring::{SpringAnchors, SpringEnd, SpringSpec};
-pub use world::{MAX_AVATARS, World, WorldStats};
+pub use stats::WorldStats;
+pub use world::World;

@@ -19,6 +19,7 @@ use rapier3d::prelude::{
 };
 use serde::{Deserialize, Serialize};
 
+use crate::error::SimError;
 use crate::ids::{AvatarId, GiftId};
 
 /// One end of a spring.
@@ -78,6 +79,20 @@ impl SpringSpec {
             damping: 10_000.0,
             anchors: SpringAnchors::Centres,
         }
+    }
+
+    /// Refuses gains that are not finite, negative, or both zero.
+    pub(crate) fn check_gains(&self) -> Result<(), SimError> {
+        if !(self.stiffness.is_finite() && self.damping.is_finite())
+            || self.stiffness < 0.0
+            || self.damping < 0.0
+            || self.stiffness + self.damping <= 0.0
+        {
+            return Err(SimError::InvalidSpring(
+                "gains must be finite, ≥ 0, not both 0",
+            ));
+        }
+        Ok(())
     }
 
     /// The same spring anchored where the two bodies touch (see [`SpringAnchors::Touching`]).

@@ -6,14 +6,14 @@ use std::collections::BTreeMap;
 use glam::{Quat, Vec3};
 use pliant_avatar::{HumanoidBone, Pose, PoseVelocity, RigidTransform, Skeleton};
 use rapier3d::prelude::{
-    ColliderBuilder, Group, ImpulseJointHandle, IntegrationParameters, InteractionGroups,
-    InteractionTestMode, PhysicsWorld, Pose as RapierPose, RigidBodyBuilder, RigidBodyHandle,
+    ColliderBuilder, ImpulseJointHandle, IntegrationParameters, PhysicsWorld, Pose as RapierPose,
+    RigidBodyBuilder, RigidBodyHandle,
 };
-use serde::Serialize;
 
 use crate::avatar::{AvatarCounters, AvatarSim};
 use crate::body::PartShape;
 use crate::body::gains::PdGains;
+use crate::collision::{self, MAX_AVATARS};
 use crate::config::{AvatarConfig, Controller, WorldConfig};
 use crate::error::SimError;
 use crate::gift::{GiftInfo, GiftSet, GiftSpec};
@@ -22,41 +22,7 @@ use crate::ids::{AvatarId, GiftId, SpringId, StaticId};
 use crate::rig::ColliderSetup;
 use crate::robustness::TargetOutcome;
 use crate::spring::{self, SpringEnd, SpringSpec};
-
-/// Counters for the app's status line and the tests.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
-pub struct WorldStats {
-    /// Fixed steps taken.
-    pub steps: u64,
-    /// Simulated time, s.
-    pub time_s: f64,
-    /// Avatars in the world.
-    pub avatars: usize,
-    /// Targets refused (NaN/inf/degenerate/out of order), all avatars.
-    pub rejected_targets: u64,
-    /// Targets clamped (teleports, absurd speeds), all avatars.
-    pub clamped_targets: u64,
-    /// Avatar resets after a blow-up, all avatars.
-    pub resets: u64,
-    /// Live gift objects.
-    pub live_gifts: usize,
-    /// Gifts despawned (lifetime, fell, flew away, non-finite).
-    pub despawned_gifts: u64,
-    /// Gifts removed to keep the cap.
-    pub capped_gifts: u64,
-    /// Attached springs.
-    pub springs: usize,
-}
-
-/// The most avatars: groups 1 and 2 are the scene and gifts, one group per avatar after.
-pub const MAX_AVATARS: usize = 30;
-
-const SCENE_GROUP: Group = Group::GROUP_1;
-const GIFT_GROUP: Group = Group::GROUP_2;
-
-fn avatar_group(slot: u32) -> Group {
-    Group::from_bits_truncate(1 << (slot + 2))
-}
+use crate::stats::WorldStats;
 
 /// The simulation world.
 pub struct World {
@@ -162,10 +128,9 @@ impl World {
         let body = self
             .main
             .insert_body(RigidBodyBuilder::fixed().pose(RapierPose::from_parts(center, rotation)));
-        let groups = InteractionGroups::new(SCENE_GROUP, Group::ALL, InteractionTestMode::And);
         self.main.insert_collider(
             ColliderBuilder::cuboid(half.x, half.y, half.z)
-                .collision_groups(groups)
+                .collision_groups(collision::scene_groups())
                 .friction(0.8),
             Some(body),
         );
@@ -191,14 +156,8 @@ impl World {
             None => return Err(SimError::TooManyAvatars(MAX_AVATARS)),
         };
         let slot_u32 = slot as u32;
-        let own = avatar_group(slot_u32);
-        let filter = if config.sim.self_collision {
-            Group::ALL
-        } else {
-            Group::ALL.difference(own)
-        };
         let setup = ColliderSetup {
-            groups: InteractionGroups::new(own, filter, InteractionTestMode::And),
+            groups: collision::avatar_groups(slot_u32, config.sim.self_collision),
             friction: config.sim.body.friction,
             restitution: config.sim.body.restitution,
             user_data_base: avatar_user_data(slot_u32),
@@ -494,8 +453,8 @@ impl World {
 
     /// Spawns a gift object (removing the oldest while the cap is reached).
     pub fn spawn_gift(&mut self, spec: GiftSpec) -> Result<GiftId, SimError> {
-        let groups = InteractionGroups::new(GIFT_GROUP, Group::ALL, InteractionTestMode::And);
         let now = self.time();
+        let groups = collision::gift_groups();
         let (id, removed) =
             self.gifts
                 .spawn(&mut self.main, &spec, groups, now, self.config.max_gifts)?;
@@ -531,15 +490,7 @@ impl World {
 
     /// Attaches a position spring (implicit, so the paper's P 100000 / D 10000 is stable).
     pub fn attach_spring(&mut self, spec: SpringSpec) -> Result<SpringId, SimError> {
-        if !(spec.stiffness.is_finite() && spec.damping.is_finite())
-            || spec.stiffness < 0.0
-            || spec.damping < 0.0
-            || spec.stiffness + spec.damping <= 0.0
-        {
-            return Err(SimError::InvalidSpring(
-                "gains must be finite, ≥ 0, not both 0",
-            ));
-        }
+        spec.check_gains()?;
         let a = self.resolve_spring_end(spec.a)?;
         let b = self.resolve_spring_end(spec.b)?;
         let (a, b) = spring::place_anchors(&self.main, a, b, spec.anchors);
@@ -635,42 +586,10 @@ impl World {
         a: AvatarId,
         b: AvatarId,
     ) -> Option<(f32, HumanoidBone, HumanoidBone)> {
-        let mut deepest: Option<(f32, HumanoidBone, HumanoidBone)> = None;
         let bone = |slot: u32, part: usize| {
             let avatar = self.avatar(AvatarId(slot)).ok()?;
             avatar.model.parts().get(part).map(|p| p.bone)
         };
-        for pair in self.main.narrow_phase.contact_pairs() {
-            let owner = |h| {
-                self.main
-                    .colliders
-                    .get(h)
-                    .and_then(|c| crate::hit::decode_avatar(c.user_data))
-            };
-            let (Some((s1, p1)), Some((s2, p2))) = (owner(pair.collider1), owner(pair.collider2))
-            else {
-                continue;
-            };
-            let (part_a, part_b) = if s1 == a.0 && s2 == b.0 {
-                (p1, p2)
-            } else if s1 == b.0 && s2 == a.0 {
-                (p2, p1)
-            } else {
-                continue;
-            };
-            for manifold in pair.manifolds() {
-                for point in &manifold.points {
-                    let depth = -point.dist;
-                    if depth > 0.0 && deepest.is_none_or(|d| depth > d.0) {
-                        let (Some(bone_a), Some(bone_b)) = (bone(a.0, part_a), bone(b.0, part_b))
-                        else {
-                            continue;
-                        };
-                        deepest = Some((depth, bone_a, bone_b));
-                    }
-                }
-            }
-        }
-        deepest
+        collision::deepest_avatar_contact(&self.main, a.0, b.0, bone)
     }
 }

@@ -16,6 +16,7 @@
 //! torques are left out, as in the main simulation (issue 3: "turn off gyroscopic forces"),
 //! so a torque means the same acceleration in both.
 
+mod part;
 mod spatial;
 
 use glam::{DMat3, DQuat, DVec3, Quat, Vec3};
@@ -26,74 +27,8 @@ use crate::body::gains::PdGains;
 use crate::config::RootGains;
 use crate::kinematics::DriveTargets;
 use crate::rig::DriveWrenches;
+use part::{PartConstants, PartScratch};
 use spatial::{Force, Inertia, Motion, skew, solve6};
-
-/// The constant data of one part.
-#[derive(Clone, Debug)]
-struct PartConstants {
-    parent: Option<usize>,
-    /// Joint position in the parent's frame (normalized rig: rest rotations are identity).
-    offset_in_parent: DVec3,
-    mass: f64,
-    com_local: DVec3,
-    inertia_local: DMat3,
-}
-
-/// Per-step working values of one part (kept to avoid allocating every step).
-#[derive(Clone, Copy, Debug)]
-struct PartScratch {
-    /// Joint (body origin) position, world.
-    joint: DVec3,
-    /// Classical velocity of the joint point, world.
-    joint_velocity: DVec3,
-    /// Spatial velocity.
-    velocity: Motion,
-    /// Velocity-product acceleration of the joint (`Ṡ q̇`).
-    bias_acceleration: Motion,
-    /// Articulated inertia and bias force.
-    articulated: Inertia,
-    bias_force: Force,
-    /// `U = I^A S` (force columns for the three joint axes: moment and force parts).
-    u_moment: DMat3,
-    u_force: DMat3,
-    /// `D⁻¹` (3×3) and `u = τ₀ − Sᵀ p^A`.
-    d_inv: DMat3,
-    u: DVec3,
-    /// Explicit part of the PD torque and its armature `h(hP + D)`.
-    tau0: DVec3,
-    armature: f64,
-    /// Spatial acceleration.
-    acceleration: Motion,
-    /// Joint acceleration `q̈` (relative angular acceleration, world axes).
-    joint_acceleration: DVec3,
-    /// End-of-step angular velocity and joint-point velocity (the tree's velocity field at
-    /// the present configuration), filled by [`ArticulatedBody::drive_velocities`].
-    end_angular: DVec3,
-    end_joint_velocity: DVec3,
-}
-
-impl Default for PartScratch {
-    fn default() -> Self {
-        Self {
-            joint: DVec3::ZERO,
-            joint_velocity: DVec3::ZERO,
-            velocity: Motion::default(),
-            bias_acceleration: Motion::default(),
-            articulated: Inertia::ZERO,
-            bias_force: Force::default(),
-            u_moment: DMat3::ZERO,
-            u_force: DMat3::ZERO,
-            d_inv: DMat3::ZERO,
-            u: DVec3::ZERO,
-            tau0: DVec3::ZERO,
-            armature: 0.0,
-            acceleration: Motion::default(),
-            joint_acceleration: DVec3::ZERO,
-            end_angular: DVec3::ZERO,
-            end_joint_velocity: DVec3::ZERO,
-        }
-    }
-}
 
 /// One avatar's body as an articulated tree (floating hips, ball joints), in f64.
 #[derive(Clone, Debug)]

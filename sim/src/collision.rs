@@ -1,0 +1,81 @@
+//! How the main world tells its colliders apart: the collision groups (the scene, the
+//! gifts, one per avatar) and the deepest contact between two avatars.
+
+use pliant_avatar::HumanoidBone;
+use rapier3d::prelude::{Group, InteractionGroups, InteractionTestMode, PhysicsWorld};
+
+use crate::hit::decode_avatar;
+
+/// The most avatars: groups 1 and 2 are the scene and gifts, one group per avatar after.
+pub const MAX_AVATARS: usize = 30;
+
+const SCENE_GROUP: Group = Group::GROUP_1;
+const GIFT_GROUP: Group = Group::GROUP_2;
+
+fn avatar_group(slot: u32) -> Group {
+    Group::from_bits_truncate(1 << (slot + 2))
+}
+
+/// The scene's static colliders: they touch everything.
+pub(crate) fn scene_groups() -> InteractionGroups {
+    InteractionGroups::new(SCENE_GROUP, Group::ALL, InteractionTestMode::And)
+}
+
+/// A gift's collider: it touches everything.
+pub(crate) fn gift_groups() -> InteractionGroups {
+    InteractionGroups::new(GIFT_GROUP, Group::ALL, InteractionTestMode::And)
+}
+
+/// The colliders of the avatar in `slot`: they touch everything, their own body only with
+/// `self_collision`.
+pub(crate) fn avatar_groups(slot: u32, self_collision: bool) -> InteractionGroups {
+    let own = avatar_group(slot);
+    let filter = if self_collision {
+        Group::ALL
+    } else {
+        Group::ALL.difference(own)
+    };
+    InteractionGroups::new(own, filter, InteractionTestMode::And)
+}
+
+/// The deepest interpenetration between the avatars in slots `a` and `b` in `main`'s last
+/// contacts and the two bones it is between (`a`'s first, named by `bone(slot, part)`);
+/// `None` when nothing overlaps.
+pub(crate) fn deepest_avatar_contact(
+    main: &PhysicsWorld,
+    a: u32,
+    b: u32,
+    bone: impl Fn(u32, usize) -> Option<HumanoidBone>,
+) -> Option<(f32, HumanoidBone, HumanoidBone)> {
+    let mut deepest: Option<(f32, HumanoidBone, HumanoidBone)> = None;
+    for pair in main.narrow_phase.contact_pairs() {
+        let owner = |h| {
+            main.colliders
+                .get(h)
+                .and_then(|c| decode_avatar(c.user_data))
+        };
+        let (Some((s1, p1)), Some((s2, p2))) = (owner(pair.collider1), owner(pair.collider2))
+        else {
+            continue;
+        };
+        let (part_a, part_b) = if s1 == a && s2 == b {
+            (p1, p2)
+        } else if s1 == b && s2 == a {
+            (p2, p1)
+        } else {
+            continue;
+        };
+        for manifold in pair.manifolds() {
+            for point in &manifold.points {
+                let depth = -point.dist;
+                if depth > 0.0 && deepest.is_none_or(|d| depth > d.0) {
+                    let (Some(bone_a), Some(bone_b)) = (bone(a, part_a), bone(b, part_b)) else {
+                        continue;
+                    };
+                    deepest = Some((depth, bone_a, bone_b));
+                }
+            }
+        }
+    }
+    deepest
+}
