@@ -2,6 +2,7 @@
 
 use glam::{Mat4, Quat};
 
+use crate::warning::LoadWarning;
 use crate::{
     Expression, Humanoid, Image, Material, Mesh, MeshInstance, Meta, Node, Skeleton, Skin, Texture,
     spring_bone::{ColliderGroup, SpringChain, SpringCollider},
@@ -69,7 +70,7 @@ pub struct Avatar {
     /// Metadata and licence.
     pub meta: Meta,
     /// Things in the file that were ignored or repaired while loading.
-    pub warnings: Vec<String>,
+    pub warnings: Vec<LoadWarning>,
     /// Nodes ordered parents first.
     pub(crate) parents_first: Vec<usize>,
     /// Rest world rotation of every node in our world, composed from local rotations only

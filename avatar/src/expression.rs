@@ -6,6 +6,8 @@ use std::collections::BTreeMap;
 use glam::{Vec2, Vec4};
 use serde::Deserialize;
 
+use crate::warning::{LoadWarning, VrmPart, parse_or_warn};
+
 use crate::{Node, color::srgb_to_linear};
 
 /// The VRM 1.0 preset expression names.
@@ -204,19 +206,14 @@ pub(crate) struct Context<'a> {
 pub(crate) fn from_vrm1(
     value: Option<&serde_json::Value>,
     cx: &Context<'_>,
-    warnings: &mut Vec<String>,
+    warnings: &mut Vec<LoadWarning>,
 ) -> Vec<Expression> {
     let Some(value) = value else {
         return Vec::new();
     };
-    let parsed = match Vrm1Expressions::deserialize(value) {
-        Ok(p) => p,
-        Err(e) => {
-            warnings.push(format!(
-                "VRMC_vrm expressions are malformed ({e}); none loaded"
-            ));
-            return Vec::new();
-        }
+    let Some(parsed) = parse_or_warn::<Vrm1Expressions>(value, VrmPart::Vrm1Expressions, warnings)
+    else {
+        return Vec::new();
     };
     let materials = cx.material_names.len();
     let entries = parsed
@@ -237,10 +234,11 @@ pub(crate) fn from_vrm1(
                         morph_index: b.index,
                         weight: b.weight.clamp(0.0, 1.0),
                     }),
-                    _ => warnings.push(format!(
-                        "expression {name}: morph bind to node {} target {} does not exist; ignored",
-                        b.node, b.index
-                    )),
+                    _ => warnings.push(LoadWarning::MorphBindMissing {
+                        expression: name.clone(),
+                        node: b.node,
+                        target: b.index,
+                    }),
                 }
             }
             Expression {
@@ -314,19 +312,15 @@ struct Vrm0BlendShapeMaster {
 pub(crate) fn from_vrm0(
     value: Option<&serde_json::Value>,
     cx: &Context<'_>,
-    warnings: &mut Vec<String>,
+    warnings: &mut Vec<LoadWarning>,
 ) -> Vec<Expression> {
     let Some(value) = value else {
         return Vec::new();
     };
-    let parsed = match Vrm0BlendShapeMaster::deserialize(value) {
-        Ok(p) => p,
-        Err(e) => {
-            warnings.push(format!(
-                "VRM blendShapeMaster is malformed ({e}); no expressions loaded"
-            ));
-            return Vec::new();
-        }
+    let Some(parsed) =
+        parse_or_warn::<Vrm0BlendShapeMaster>(value, VrmPart::Vrm0BlendShapeMaster, warnings)
+    else {
+        return Vec::new();
     };
     let mut out: Vec<Expression> = Vec::new();
     for group in parsed.blend_shape_groups {
@@ -341,9 +335,7 @@ pub(crate) fn from_vrm0(
             None => group.name.clone().unwrap_or_default(),
         };
         if name.is_empty() || out.iter().any(|e| e.name == name) {
-            warnings.push(format!(
-                "VRM 0.x blend shape group '{name}' is unnamed or duplicated; ignored"
-            ));
+            warnings.push(LoadWarning::BlendShapeGroupName { name });
             continue;
         }
         let mut morph_binds = Vec::new();
@@ -356,9 +348,11 @@ pub(crate) fn from_vrm0(
                 .get(mesh)
                 .is_none_or(|&count| index >= count)
             {
-                warnings.push(format!(
-                    "expression {name}: mesh {mesh} has no morph target {index}; ignored"
-                ));
+                warnings.push(LoadWarning::MorphTargetMissing {
+                    expression: name.clone(),
+                    mesh,
+                    target: index,
+                });
                 continue;
             }
             for (node, _) in cx
@@ -401,9 +395,10 @@ pub(crate) fn from_vrm0(
                     None
                 }
                 other => {
-                    warnings.push(format!(
-                        "expression {name}: material property {other} is not supported; ignored"
-                    ));
+                    warnings.push(LoadWarning::UnsupportedMaterialProperty {
+                        expression: name.clone(),
+                        property: other.to_string(),
+                    });
                     None
                 }
             };

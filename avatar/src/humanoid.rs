@@ -5,6 +5,7 @@ use std::collections::BTreeMap;
 
 use serde::Deserialize;
 
+use crate::warning::LoadWarning;
 use crate::{HumanoidBone, gltf_io::LoadError};
 
 /// Which glTF node carries each humanoid bone.
@@ -48,7 +49,7 @@ impl Humanoid {
     fn from_pairs(
         pairs: impl IntoIterator<Item = (HumanoidBone, i64)>,
         node_count: usize,
-        warnings: &mut Vec<String>,
+        warnings: &mut Vec<LoadWarning>,
     ) -> Result<Self, LoadError> {
         let mut nodes = vec![None; HumanoidBone::COUNT];
         for (bone, node) in pairs {
@@ -61,9 +62,7 @@ impl Humanoid {
                     ))
                 })?;
             if let Some(first) = nodes[bone.index()] {
-                warnings.push(format!(
-                    "humanoid bone {bone} is listed twice (nodes {first} and {node}); using node {first}"
-                ));
+                warnings.push(LoadWarning::BoneListedTwice { bone, first, node });
                 continue;
             }
             nodes[bone.index()] = Some(node);
@@ -114,7 +113,7 @@ fn extension_error(extension: &'static str, e: serde_json::Error) -> LoadError {
 pub(crate) fn from_vrm0(
     humanoid: Option<&serde_json::Value>,
     node_count: usize,
-    warnings: &mut Vec<String>,
+    warnings: &mut Vec<LoadWarning>,
 ) -> Result<Humanoid, LoadError> {
     let parsed: Vrm0Humanoid = match humanoid {
         Some(v) => Vrm0Humanoid::deserialize(v).map_err(|e| extension_error("VRM", e))?,
@@ -124,11 +123,11 @@ pub(crate) fn from_vrm0(
     for entry in parsed.human_bones {
         let name = entry.bone.unwrap_or_default();
         let Some(bone) = HumanoidBone::from_vrm0_name(&name) else {
-            warnings.push(format!("ignoring unknown VRM 0.x humanoid bone '{name}'"));
+            warnings.push(LoadWarning::UnknownVrm0Bone { name });
             continue;
         };
         let Some(node) = entry.node else {
-            warnings.push(format!("humanoid bone {bone} has no node; ignored"));
+            warnings.push(LoadWarning::BoneWithoutNode { bone });
             continue;
         };
         pairs.push((bone, node));
@@ -140,7 +139,7 @@ pub(crate) fn from_vrm0(
 pub(crate) fn from_vrm1(
     humanoid: Option<&serde_json::Value>,
     node_count: usize,
-    warnings: &mut Vec<String>,
+    warnings: &mut Vec<LoadWarning>,
 ) -> Result<Humanoid, LoadError> {
     let parsed: Vrm1Humanoid = match humanoid {
         Some(v) => Vrm1Humanoid::deserialize(v).map_err(|e| extension_error("VRMC_vrm", e))?,
@@ -149,7 +148,7 @@ pub(crate) fn from_vrm1(
     let mut pairs = Vec::new();
     for (name, entry) in parsed.human_bones {
         let Some(bone) = HumanoidBone::from_vrm1_name(&name) else {
-            warnings.push(format!("ignoring unknown VRM 1.0 humanoid bone '{name}'"));
+            warnings.push(LoadWarning::UnknownVrm1Bone { name });
             continue;
         };
         pairs.push((bone, entry.node));

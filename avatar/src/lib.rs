@@ -60,6 +60,7 @@ pub mod spring_bone;
 pub mod spring_bone_sim;
 mod summary;
 mod texture;
+mod warning;
 
 pub use avatar::{Avatar, AvatarFormat};
 pub use expression::Expression;
@@ -74,4 +75,5 @@ pub use pose::{Pose, PoseVelocity};
 pub use skeleton::{RigidTransform, Skeleton, SkeletonError};
 pub use spring_bone::{ColliderGroup, SpringChain, SpringCollider, SpringJoint};
 pub use summary::AvatarSummary;
+pub use warning::{LoadWarning, VrmPart};
 pub mod test_support;

@@ -10,6 +10,7 @@ use crate::texture::transform_of;
 pub use crate::texture::{
     ColorSpace, Filter, Image, Sampler, Texture, TextureRef, TextureTransform, Wrap,
 };
+use crate::warning::LoadWarning;
 
 /// How a material's alpha is used.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default, serde::Serialize)]
@@ -148,7 +149,7 @@ pub(crate) fn assign_color_spaces(
     materials: &[Material],
     textures: &[Texture],
     images: &mut [Image],
-    warnings: &mut Vec<String>,
+    warnings: &mut Vec<LoadWarning>,
 ) {
     let mut srgb = vec![false; images.len()];
     let mut linear = vec![false; images.len()];
@@ -181,9 +182,7 @@ pub(crate) fn assign_color_spaces(
             ColorSpace::Srgb
         };
         if linear[i] && srgb[i] {
-            warnings.push(format!(
-                "image {i} is used as both colour and data; sampled as sRGB"
-            ));
+            warnings.push(LoadWarning::ImageColorAndData { image: i });
         }
     }
 }

@@ -8,6 +8,7 @@ use crate::gltf_io::{
     accessor::{BufferData, read_f32, read_u32},
     check_index,
 };
+use crate::warning::LoadWarning;
 
 /// A glTF mesh: primitives sharing one list of morph targets.
 #[derive(Clone, Debug, PartialEq)]
@@ -115,7 +116,7 @@ fn target_names(extras: &json::Extras) -> Option<Vec<String>> {
 pub(crate) fn read_meshes(
     root: &json::Root,
     buffers: &BufferData,
-    warnings: &mut Vec<String>,
+    warnings: &mut Vec<LoadWarning>,
 ) -> Result<Vec<Mesh>, LoadError> {
     let mut meshes = Vec::with_capacity(root.meshes.len());
     for (mesh_index, mesh) in root.meshes.iter().enumerate() {
@@ -143,10 +144,11 @@ pub(crate) fn read_meshes(
             .or_else(|| mesh.primitives.iter().find_map(|p| target_names(&p.extras)))
             .unwrap_or_default();
         if !names.is_empty() && names.len() != count {
-            warnings.push(format!(
-                "mesh {mesh_index}: {} target names for {count} morph targets",
-                names.len()
-            ));
+            warnings.push(LoadWarning::TargetNameCount {
+                mesh: mesh_index,
+                names: names.len(),
+                targets: count,
+            });
         }
         names.resize(count, String::new());
         meshes.push(Mesh {
@@ -164,7 +166,7 @@ fn read_primitive(
     mesh: usize,
     p: usize,
     json: &json::mesh::Primitive,
-    warnings: &mut Vec<String>,
+    warnings: &mut Vec<LoadWarning>,
 ) -> Result<Option<Primitive>, LoadError> {
     use json::mesh::Mode;
     let mode = match json.mode {
@@ -175,9 +177,11 @@ fn read_primitive(
         mode,
         Mode::Points | Mode::Lines | Mode::LineLoop | Mode::LineStrip
     ) {
-        warnings.push(format!(
-            "mesh {mesh} primitive {p}: {mode:?} are not drawn; skipped"
-        ));
+        warnings.push(LoadWarning::PrimitiveNotDrawn {
+            mesh,
+            primitive: p,
+            mode: format!("{mode:?}"),
+        });
         return Ok(None);
     }
     let attribute = |semantic: Semantic| {

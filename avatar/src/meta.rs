@@ -3,6 +3,8 @@
 
 use serde::Deserialize;
 
+use crate::warning::{LoadWarning, VrmPart, parse_or_warn};
+
 /// Avatar metadata and licence, from either VRM version (fields the version lacks are `None`).
 #[derive(Clone, Debug, PartialEq, Default, serde::Serialize)]
 pub struct Meta {
@@ -93,14 +95,12 @@ fn non_empty(s: Option<String>) -> Option<String> {
 }
 
 /// Parses `VRMC_vrm.meta`; malformed meta becomes empty meta and a warning.
-pub(crate) fn from_vrm1(value: Option<&serde_json::Value>, warnings: &mut Vec<String>) -> Meta {
-    let m = value
-        .map(Vrm1Meta::deserialize)
-        .transpose()
-        .unwrap_or_else(|e| {
-            warnings.push(format!("VRMC_vrm meta is malformed ({e}); licence unknown"));
-            None
-        })
+pub(crate) fn from_vrm1(
+    value: Option<&serde_json::Value>,
+    warnings: &mut Vec<LoadWarning>,
+) -> Meta {
+    let m: Vrm1Meta = value
+        .and_then(|v| parse_or_warn(v, VrmPart::Vrm1Meta, warnings))
         .unwrap_or_default();
     Meta {
         name: m.name.unwrap_or_default(),
@@ -132,14 +132,12 @@ pub(crate) fn from_vrm1(value: Option<&serde_json::Value>, warnings: &mut Vec<St
 }
 
 /// Parses `VRM.meta` (VRM 0.x) and maps its enums to the VRM 1.0 fields where they exist.
-pub(crate) fn from_vrm0(value: Option<&serde_json::Value>, warnings: &mut Vec<String>) -> Meta {
-    let m = value
-        .map(Vrm0Meta::deserialize)
-        .transpose()
-        .unwrap_or_else(|e| {
-            warnings.push(format!("VRM meta is malformed ({e}); licence unknown"));
-            None
-        })
+pub(crate) fn from_vrm0(
+    value: Option<&serde_json::Value>,
+    warnings: &mut Vec<LoadWarning>,
+) -> Meta {
+    let m: Vrm0Meta = value
+        .and_then(|v| parse_or_warn(v, VrmPart::Vrm0Meta, warnings))
         .unwrap_or_default();
     let allow = |v: &Option<String>| v.as_deref().map(|v| v.eq_ignore_ascii_case("allow"));
     Meta {

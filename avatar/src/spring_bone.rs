@@ -19,6 +19,8 @@
 use glam::Vec3;
 use serde::Deserialize;
 
+use crate::warning::{LoadWarning, VrmPart, parse_or_warn};
+
 use crate::Node;
 
 /// Where a spring joint's tail is.
@@ -183,19 +185,12 @@ fn gravity_dir(d: Option<[f32; 3]>) -> Vec3 {
 pub(crate) fn from_vrm1(
     value: Option<&serde_json::Value>,
     node_count: usize,
-    warnings: &mut Vec<String>,
+    warnings: &mut Vec<LoadWarning>,
 ) -> SpringData {
-    let Some(value) = value else {
+    let Some(parsed) =
+        value.and_then(|v| parse_or_warn::<Vrm1SpringBone>(v, VrmPart::Vrm1SpringBone, warnings))
+    else {
         return SpringData::default();
-    };
-    let parsed = match Vrm1SpringBone::deserialize(value) {
-        Ok(p) => p,
-        Err(e) => {
-            warnings.push(format!(
-                "VRMC_springBone is malformed ({e}); no spring bones loaded"
-            ));
-            return SpringData::default();
-        }
     };
     let mut collider_index = vec![None; parsed.colliders.len()];
     let mut colliders = Vec::new();
@@ -214,10 +209,10 @@ pub(crate) fn from_vrm1(
             (None, None) => continue,
         };
         if c.node >= node_count {
-            warnings.push(format!(
-                "spring collider {i} is on missing node {}; ignored",
-                c.node
-            ));
+            warnings.push(LoadWarning::ColliderNodeMissing {
+                collider: i,
+                node: c.node,
+            });
             continue;
         }
         collider_index[i] = Some(colliders.len());
@@ -241,10 +236,10 @@ pub(crate) fn from_vrm1(
     let mut chains = Vec::new();
     for (s, spring) in parsed.springs.into_iter().enumerate() {
         if let Some(bad) = spring.joints.iter().find(|j| j.node >= node_count) {
-            warnings.push(format!(
-                "spring {s} has a joint on missing node {}; spring ignored",
-                bad.node
-            ));
+            warnings.push(LoadWarning::JointNodeMissing {
+                spring: s,
+                node: bad.node,
+            });
             continue;
         }
         let joints = spring
@@ -331,19 +326,12 @@ struct Vrm0Secondary {
 pub(crate) fn from_vrm0(
     value: Option<&serde_json::Value>,
     nodes: &[Node],
-    warnings: &mut Vec<String>,
+    warnings: &mut Vec<LoadWarning>,
 ) -> SpringData {
-    let Some(value) = value else {
+    let Some(parsed) = value
+        .and_then(|v| parse_or_warn::<Vrm0Secondary>(v, VrmPart::Vrm0SecondaryAnimation, warnings))
+    else {
         return SpringData::default();
-    };
-    let parsed = match Vrm0Secondary::deserialize(value) {
-        Ok(p) => p,
-        Err(e) => {
-            warnings.push(format!(
-                "VRM secondaryAnimation is malformed ({e}); no spring bones loaded"
-            ));
-            return SpringData::default();
-        }
     };
     let node_of = |i: i64| usize::try_from(i).ok().filter(|&n| n < nodes.len());
     let mut data = SpringData::default();
@@ -367,10 +355,10 @@ pub(crate) fn from_vrm0(
                 });
             }
         } else {
-            warnings.push(format!(
-                "VRM 0.x collider group {g} is on missing node {}; ignored",
-                group.node
-            ));
+            warnings.push(LoadWarning::ColliderGroupNodeMissing {
+                group: g,
+                node: group.node,
+            });
         }
         data.groups.push(ColliderGroup {
             name: format!("colliderGroup{g}"),
@@ -395,9 +383,10 @@ pub(crate) fn from_vrm0(
             .collect();
         for &root in &group.bones {
             let Some(root) = node_of(root) else {
-                warnings.push(format!(
-                    "VRM 0.x bone group {g} has a root on missing node {root}; ignored"
-                ));
+                warnings.push(LoadWarning::BoneGroupRootMissing {
+                    group: g,
+                    node: root,
+                });
                 continue;
             };
             let mut joints = Vec::new();

@@ -75,7 +75,7 @@ impl Avatar {
             facing: "+Z",
             meta: self.meta.clone(),
             license_warnings: self.meta.license_warnings(),
-            warnings: self.warnings.clone(),
+            warnings: self.warnings.iter().map(ToString::to_string).collect(),
         }
     }
 }

@@ -18,6 +18,7 @@ use crate::gltf_io::LoadError;
 use crate::gltf_io::accessor::BufferData;
 use crate::gltf_io::buffers::{Base, UriError, read_uri};
 use crate::material::{ColorSpace, Image};
+use crate::warning::LoadWarning;
 
 /// Longest side of one image, in pixels (the largest texture common GPUs accept).
 pub(crate) const MAX_IMAGE_SIDE: u32 = 16_384;
@@ -101,7 +102,7 @@ pub(crate) fn decode_images(
     root: &json::Root,
     buffers: &BufferData,
     base: Base<'_>,
-    warnings: &mut Vec<String>,
+    warnings: &mut Vec<LoadWarning>,
 ) -> Result<Vec<Image>, LoadError> {
     let image_error = |index: usize, reason: String| LoadError::Image { index, reason };
     // Entry → distinct source.
@@ -224,9 +225,10 @@ pub(crate) fn decode_images(
                 ));
             }
             Err(Failure::Broken(reason)) => {
-                warnings.push(format!(
-                    "image {index} cannot be decoded ({reason}); using white"
-                ));
+                warnings.push(LoadWarning::ImageUndecodable {
+                    image: index,
+                    reason,
+                });
                 out.push(white(name));
             }
         }

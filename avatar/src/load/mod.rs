@@ -12,8 +12,8 @@ mod plausible;
 
 use std::path::Path;
 
+use crate::warning::{LoadWarning, VrmPart, parse_or_warn};
 use glam::Quat;
-use serde::Deserialize;
 
 use crate::gltf_io::buffers::{self, Base};
 use crate::gltf_io::{LoadError, glb};
@@ -135,9 +135,7 @@ fn load_bytes(bytes: &[u8], base: Base<'_>) -> Result<Avatar, LoadError> {
     for (bone, n) in humanoid.bones() {
         bone_of_node[n] = Some(bone);
         if nodes[n].scale.min_element() <= 0.0 {
-            warnings.push(format!(
-                "humanoid bone {bone} (node {n}) has a non-positive scale"
-            ));
+            warnings.push(LoadWarning::NonPositiveScale { bone, node: n });
         }
     }
     check_bone_hierarchy(&skeleton, &humanoid, &nodes, &bone_of_node, &mut warnings);
@@ -235,25 +233,22 @@ fn apply_vrm0_materials(
     value: Option<&serde_json::Value>,
     materials: &mut [crate::Material],
     texture_count: usize,
-    warnings: &mut Vec<String>,
+    warnings: &mut Vec<LoadWarning>,
 ) {
-    let Some(value) = value else { return };
-    let props = match Vec::<mtoon::vrm0::Vrm0MaterialProperties>::deserialize(value) {
-        Ok(p) => p,
-        Err(e) => {
-            warnings.push(format!(
-                "VRM materialProperties are malformed ({e}); using glTF materials"
-            ));
-            return;
-        }
+    let Some(props) = value.and_then(|v| {
+        parse_or_warn::<Vec<mtoon::vrm0::Vrm0MaterialProperties>>(
+            v,
+            VrmPart::Vrm0MaterialProperties,
+            warnings,
+        )
+    }) else {
+        return;
     };
     let offsets = mtoon::vrm0::render_queue_offsets(&props);
     for (i, p) in props.iter().enumerate() {
         match materials.get_mut(i) {
             Some(m) => mtoon::vrm0::apply_vrm0(p, offsets[i], m, texture_count, warnings),
-            None => warnings.push(format!(
-                "VRM materialProperties[{i}] has no glTF material; ignored"
-            )),
+            None => warnings.push(LoadWarning::MaterialPropertiesWithoutMaterial { index: i }),
         }
     }
 }
@@ -265,7 +260,7 @@ fn check_bone_hierarchy(
     humanoid: &crate::Humanoid,
     nodes: &[crate::Node],
     bone_of_node: &[Option<HumanoidBone>],
-    warnings: &mut Vec<String>,
+    warnings: &mut Vec<LoadWarning>,
 ) {
     for (bone, n) in humanoid.bones() {
         let mut ancestor = nodes[n].parent;
@@ -280,11 +275,11 @@ fn check_bone_hierarchy(
         }
         let expected = skeleton.parent(bone);
         if found != expected {
-            warnings.push(format!(
-                "humanoid bone {bone} sits under {} in the file but under {} in the VRM hierarchy",
-                found.map_or("no humanoid bone".to_string(), |b| b.to_string()),
-                expected.map_or("nothing".to_string(), |b| b.to_string()),
-            ));
+            warnings.push(LoadWarning::BoneHierarchy {
+                bone,
+                found,
+                expected,
+            });
         }
     }
 }

@@ -10,6 +10,7 @@ use crate::color::srgb_to_linear;
 use crate::material::{AlphaMode, Material};
 use crate::mtoon::{Mtoon, OutlineWidthMode};
 use crate::texture::{TextureRef, TextureTransform};
+use crate::warning::LoadWarning;
 
 /// One entry of VRM 0.x `VRM.materialProperties`.
 #[derive(Deserialize, Default, Clone)]
@@ -80,14 +81,16 @@ impl Vrm0MaterialProperties {
         &self,
         key: &str,
         texture_count: usize,
-        warnings: &mut Vec<String>,
+        warnings: &mut Vec<LoadWarning>,
     ) -> Option<TextureRef> {
         let &index = self.texture_properties.get(key)?;
         if index >= texture_count {
-            warnings.push(format!(
-                "VRM 0.x material '{}' {key} refers to texture {index}, but the file has {texture_count}; ignored",
-                self.name.as_deref().unwrap_or("")
-            ));
+            warnings.push(LoadWarning::Vrm0TextureMissing {
+                material: self.name.clone().unwrap_or_default(),
+                property: key.to_string(),
+                texture: index,
+                count: texture_count,
+            });
             return None;
         }
         Some(TextureRef {
@@ -141,7 +144,7 @@ pub(crate) fn apply_vrm0(
     queue_offset: i32,
     material: &mut Material,
     texture_count: usize,
-    warnings: &mut Vec<String>,
+    warnings: &mut Vec<LoadWarning>,
 ) {
     let shader = props.shader.as_deref().unwrap_or("");
     let transparent = props.is_transparent();
@@ -253,10 +256,10 @@ pub(crate) fn apply_vrm0(
             ..Mtoon::default()
         });
     } else if shader != "VRM_USE_GLTFSHADER" {
-        warnings.push(format!(
-            "VRM 0.x material '{}' uses unknown shader '{shader}'; using its glTF material",
-            props.name.as_deref().unwrap_or("")
-        ));
+        warnings.push(LoadWarning::UnknownShader {
+            material: props.name.clone().unwrap_or_default(),
+            shader: shader.to_string(),
+        });
     }
 }
 

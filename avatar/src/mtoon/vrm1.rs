@@ -5,6 +5,7 @@ use serde::Deserialize;
 
 use crate::mtoon::{Mtoon, OutlineWidthMode};
 use crate::texture::{TextureRef, TextureTransform};
+use crate::warning::{LoadWarning, VrmPart, parse_or_warn};
 
 #[derive(Deserialize, Default)]
 #[serde(default, rename_all = "camelCase")]
@@ -66,15 +67,16 @@ struct MtoonJson {
 fn texture(
     info: Option<TextureInfoJson>,
     texture_count: usize,
-    slot: &str,
-    warnings: &mut Vec<String>,
+    slot: &'static str,
+    warnings: &mut Vec<LoadWarning>,
 ) -> Option<TextureRef> {
     let info = info?;
     if info.index >= texture_count {
-        warnings.push(format!(
-            "MToon {slot} refers to texture {}, but the file has {texture_count}; ignored",
-            info.index
-        ));
+        warnings.push(LoadWarning::MtoonTextureMissing {
+            slot,
+            texture: info.index,
+            count: texture_count,
+        });
         return None;
     }
     Some(TextureRef {
@@ -95,17 +97,9 @@ pub(crate) fn from_vrm1(
     value: &serde_json::Value,
     texture_count: usize,
     material: usize,
-    warnings: &mut Vec<String>,
+    warnings: &mut Vec<LoadWarning>,
 ) -> Option<Mtoon> {
-    let json = match MtoonJson::deserialize(value) {
-        Ok(j) => j,
-        Err(e) => {
-            warnings.push(format!(
-                "material {material}: malformed VRMC_materials_mtoon ({e}); treated as non-MToon"
-            ));
-            return None;
-        }
-    };
+    let json: MtoonJson = parse_or_warn(value, VrmPart::Vrm1Mtoon { material }, warnings)?;
     let d = Mtoon::default();
     let mut tex = |info, slot| texture(info, texture_count, slot, warnings);
     Some(Mtoon {

@@ -99,7 +99,7 @@ impl AvatarPanel {
             if !model.warnings.is_empty() {
                 ui.collapsing(format!("{} loading notes", model.warnings.len()), |ui| {
                     for w in &model.warnings {
-                        ui.label(w);
+                        ui.label(w.to_string());
                     }
                 });
             }
