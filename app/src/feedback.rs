@@ -4,7 +4,6 @@
 //! hit events the runtime already publishes; polled once per UI frame.
 
 use std::path::PathBuf;
-use std::sync::PoisonError;
 use std::time::{Duration, Instant};
 
 use pliant_avatar::{HumanoidBone, Side};
@@ -15,6 +14,7 @@ use crate::api::{HitEvent, SharedCatalogue};
 use crate::audio::{HitSounds, gain_for_impulse};
 use crate::runtime::Snapshot;
 use crate::settings::{FeedbackSettings, SourceSetting};
+use crate::sync::RwLockExt as _;
 
 /// How fast rumble and the indicator fade after a hit (time constant, seconds).
 pub const FADE_S: f32 = 0.15;
@@ -153,8 +153,7 @@ impl HitFeedback {
                 && let Some(sounds) = &mut self.sounds
             {
                 let item = catalogue
-                    .read()
-                    .unwrap_or_else(PoisonError::into_inner)
+                    .read_unpoisoned()
                     .find_item(&hit.item)
                     .map(|i| (**i).clone());
                 if let Some(item) = item {

@@ -10,3 +10,4 @@ pub mod logging;
 pub mod runtime;
 pub mod settings;
 pub mod source_watch;
+mod sync;

@@ -9,8 +9,9 @@ use std::collections::VecDeque;
 use std::fs::File;
 use std::io::Write;
 use std::path::{Path, PathBuf};
-use std::sync::{Mutex, OnceLock, PoisonError};
+use std::sync::{Mutex, OnceLock};
 
+use crate::sync::MutexExt as _;
 use tracing::field::{Field, Visit};
 use tracing::{Event, Level, Subscriber};
 use tracing_subscriber::layer::{Context, SubscriberExt as _};
@@ -49,20 +50,12 @@ fn recent_lines() -> &'static Mutex<VecDeque<LogLine>> {
 
 /// The warnings and errors logged so far (at most [`KEPT_LINES`], oldest first).
 pub fn recent() -> Vec<LogLine> {
-    recent_lines()
-        .lock()
-        .unwrap_or_else(PoisonError::into_inner)
-        .iter()
-        .cloned()
-        .collect()
+    recent_lines().lock_unpoisoned().iter().cloned().collect()
 }
 
 /// Forgets the kept warnings and errors (the Log panel's "Clear").
 pub fn clear_recent() {
-    recent_lines()
-        .lock()
-        .unwrap_or_else(PoisonError::into_inner)
-        .clear();
+    recent_lines().lock_unpoisoned().clear();
 }
 
 /// The log file beside a settings file: `pliant.log` in the same folder.
@@ -123,9 +116,7 @@ impl<S: Subscriber> Layer<S> for KeepWarnings {
             target: event.metadata().target().to_owned(),
             text: text.text(),
         };
-        let mut lines = recent_lines()
-            .lock()
-            .unwrap_or_else(PoisonError::into_inner);
+        let mut lines = recent_lines().lock_unpoisoned();
         if lines.len() >= KEPT_LINES {
             lines.pop_front();
         }

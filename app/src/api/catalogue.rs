@@ -7,7 +7,7 @@ use std::sync::{Arc, RwLock};
 use pliant_avatar::HumanoidBone;
 use serde::{Deserialize, Serialize};
 
-use super::command::ThrowFrom;
+use super::gift_shape::GiftShape;
 use super::icons;
 
 /// The catalogue as the app and the API servers share it; the UI may add items while the
@@ -33,20 +33,21 @@ pub enum CatalogueError {
     Invalid(String),
 }
 
-/// How the runtime should shape an item's body.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
+/// Where thrown items come from.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
-pub enum GiftShape {
-    /// A cube of side `size_m`.
-    Box,
-    /// A sphere of diameter `size_m`.
-    Ball,
-    /// A dense cartoon weight (a squat box) of width `size_m`.
-    Weight,
-    /// A soft, light plushie (a sphere of diameter `size_m`, low bounce).
-    Plushie,
-    /// A thin box showing a user PNG on its faces, of width `size_m`.
-    PngBox,
+pub enum ThrowFrom {
+    /// Dropped from above the target.
+    #[default]
+    Above,
+    /// Thrown from the screen's left edge.
+    Left,
+    /// Thrown from the screen's right edge.
+    Right,
+    /// Thrown from in front (from the camera).
+    Front,
+    /// One of the above, picked per item by the runtime.
+    Random,
 }
 
 /// One throwable item.
@@ -176,7 +177,7 @@ impl GiftCatalogue {
             ),
         ];
         for (id, name, mass_kg, size_m, bounciness, shape, colour) in builtins {
-            let png = icons::builtin_icon_png(shape, colour)?;
+            let png = icons::builtin_icon_png(shape, colour).map_err(CatalogueError::Image)?;
             catalogue.items.push(Arc::new(GiftItem {
                 id: id.to_owned(),
                 guid: stable_guid("item", id),
@@ -300,7 +301,7 @@ impl GiftCatalogue {
                 "bounciness {bounciness} is not in [0, 1]"
             )));
         }
-        let png = icons::fit_user_picture(picture)?;
+        let png = icons::fit_user_picture(picture).map_err(CatalogueError::Image)?;
         let id = self.unique_id(&slug(name));
         let item = Arc::new(GiftItem {
             guid: stable_guid("item", &id),

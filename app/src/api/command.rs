@@ -3,26 +3,8 @@
 use std::sync::Arc;
 
 use pliant_avatar::HumanoidBone;
-use serde::{Deserialize, Serialize};
 
-use super::catalogue::{GiftItem, GiftTrigger};
-
-/// Where thrown items come from.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum ThrowFrom {
-    /// Dropped from above the target.
-    #[default]
-    Above,
-    /// Thrown from the screen's left edge.
-    Left,
-    /// Thrown from the screen's right edge.
-    Right,
-    /// Thrown from in front (from the camera).
-    Front,
-    /// One of the above, picked per item by the runtime.
-    Random,
-}
+use super::catalogue::{GiftItem, GiftTrigger, ThrowFrom};
 
 /// One run of identical throws: `count` of `item`, the first after `delay_s`, then one
 /// every `interval_s`, each aimed at `target` and coming `from` a side.

@@ -4,7 +4,7 @@
 
 use std::collections::VecDeque;
 use std::net::IpAddr;
-use std::sync::{Arc, Mutex, PoisonError};
+use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
 use axum::http::StatusCode;
@@ -12,12 +12,13 @@ use pliant_avatar::HumanoidBone;
 use serde::Deserialize;
 use tokio::sync::broadcast;
 
-use super::catalogue::{GiftItem, GiftTrigger};
-use super::command::{ApiCommand, ThrowFrom, ThrowOrder, orders_from_picks};
+use super::catalogue::{GiftItem, GiftTrigger, ThrowFrom};
+use super::command::{ApiCommand, ThrowOrder, orders_from_picks};
 use super::config::ApiConfig;
 use super::error::RequestError;
 use super::guard::{Cooldowns, RateLimiter};
 use super::link::{ApiHandles, HitEvent, SendFailure};
+use crate::sync::{MutexExt as _, RwLockExt as _};
 
 /// The body of `POST /api/throw` (and of a `/ws` `throw` message).
 #[derive(Clone, Debug, Default, PartialEq, Deserialize)]
@@ -125,11 +126,7 @@ impl Desk {
     }
 
     fn find_item(&self, key: &str) -> Option<Arc<GiftItem>> {
-        let catalogue = self
-            .handles
-            .catalogue
-            .read()
-            .unwrap_or_else(PoisonError::into_inner);
+        let catalogue = self.handles.catalogue.read_unpoisoned();
         catalogue.find_item(key).cloned()
     }
 
@@ -236,11 +233,7 @@ impl Desk {
     ) -> Result<(Arc<GiftTrigger>, u32), RequestError> {
         self.charge_command(caller)?;
         let (trigger, items) = {
-            let catalogue = self
-                .handles
-                .catalogue
-                .read()
-                .unwrap_or_else(PoisonError::into_inner);
+            let catalogue = self.handles.catalogue.read_unpoisoned();
             let trigger = catalogue
                 .find_trigger(key)
                 .cloned()
@@ -312,10 +305,7 @@ impl Desk {
         requested: u32,
         build: impl FnOnce(u32) -> Result<ApiCommand, RequestError>,
     ) -> Result<u32, RequestError> {
-        let mut gifts_sent = self
-            .gifts_sent
-            .lock()
-            .unwrap_or_else(PoisonError::into_inner);
+        let mut gifts_sent = self.gifts_sent.lock_unpoisoned();
         let (state, drained) = self.handles.read_published();
         if state.sim != super::link::SimHealth::Running {
             // Gifts queued now would land in a world that is about to be rebuilt.
@@ -340,10 +330,7 @@ impl Desk {
 
     /// Remembers a hit for `/api/hits` and the viewer page.
     pub(crate) fn record_hit(&self, hit: HitEvent) {
-        let mut hits = self
-            .recent_hits
-            .lock()
-            .unwrap_or_else(PoisonError::into_inner);
+        let mut hits = self.recent_hits.lock_unpoisoned();
         hits.push_back(hit);
         while hits.len() > self.config.hit_history {
             hits.pop_front();
@@ -352,10 +339,7 @@ impl Desk {
 
     /// The most recent hits, newest last.
     pub(crate) fn recent_hits(&self) -> Vec<HitEvent> {
-        let hits = self
-            .recent_hits
-            .lock()
-            .unwrap_or_else(PoisonError::into_inner);
+        let hits = self.recent_hits.lock_unpoisoned();
         hits.iter().cloned().collect()
     }
 }

@@ -3,10 +3,11 @@
 
 use std::collections::HashMap;
 use std::net::IpAddr;
-use std::sync::{Mutex, PoisonError};
+use std::sync::Mutex;
 use std::time::{Duration, Instant};
 
 use super::config::RateLimit;
+use crate::sync::MutexExt as _;
 
 /// Clients tracked before idle ones are forgotten (bounds memory under address spraying).
 const MAX_TRACKED_CLIENTS: usize = 4096;
@@ -71,7 +72,7 @@ impl RateLimiter {
         }
         let rate = self.limit.per_second;
         let burst = self.limit.burst.max(1.0);
-        let mut buckets = self.buckets.lock().unwrap_or_else(PoisonError::into_inner);
+        let mut buckets = self.buckets.lock_unpoisoned();
         if buckets.len() >= MAX_TRACKED_CLIENTS && !buckets.contains_key(&client) {
             // A bucket refilled to the brim is the same as no bucket: forget those.
             let full_after = Duration::try_from_secs_f32(burst / rate).unwrap_or(Duration::MAX);
@@ -102,7 +103,7 @@ pub struct Cooldowns {
 impl Cooldowns {
     /// Seconds until `key` is ready, or 0 when it is.
     pub fn remaining(&self, key: &str, now: Instant) -> f32 {
-        let ready_at = self.ready_at.lock().unwrap_or_else(PoisonError::into_inner);
+        let ready_at = self.ready_at.lock_unpoisoned();
         ready_at
             .get(key)
             .map_or(0.0, |t| t.saturating_duration_since(now).as_secs_f32())
@@ -114,7 +115,7 @@ impl Cooldowns {
         if seconds.is_nan() || seconds <= 0.0 {
             return Ok(());
         }
-        let mut ready_at = self.ready_at.lock().unwrap_or_else(PoisonError::into_inner);
+        let mut ready_at = self.ready_at.lock_unpoisoned();
         if let Some(t) = ready_at.get(key) {
             let left = t.saturating_duration_since(now).as_secs_f32();
             if left > 0.0 {

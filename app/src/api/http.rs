@@ -2,7 +2,7 @@
 //! guard (token + request rate) in front of all of them. Every error is JSON.
 
 use std::net::SocketAddr;
-use std::sync::{Arc, PoisonError};
+use std::sync::Arc;
 
 use axum::body::Bytes;
 use axum::extract::rejection::{BytesRejection, PathRejection};
@@ -15,12 +15,14 @@ use axum::{Json, Router};
 use serde::{Deserialize, Serialize};
 use serde_json::json;
 
-use super::catalogue::{GiftShape, GiftTrigger};
+use super::catalogue::GiftTrigger;
 use super::desk::{Caller, Desk, ThrowRequest};
 use super::error::RequestError;
+use super::gift_shape::GiftShape;
 use super::guard::{bearer_token, constant_time_eq, query_token};
 use super::link::HitEvent;
 use super::ws;
+use crate::sync::RwLockExt as _;
 
 /// The viewer page, embedded so the binary needs no files beside it.
 const VIEWER_PAGE: &str = include_str!("../../static/viewer.html");
@@ -194,11 +196,7 @@ struct ItemView<'a> {
 
 async fn list_items(State(desk): State<Arc<Desk>>, headers: HeaderMap) -> Response {
     let base = base_url(&headers);
-    let catalogue = desk
-        .handles
-        .catalogue
-        .read()
-        .unwrap_or_else(PoisonError::into_inner);
+    let catalogue = desk.handles.catalogue.read_unpoisoned();
     let items: Vec<ItemView<'_>> = catalogue
         .items()
         .iter()
@@ -223,11 +221,7 @@ async fn item_image(
     id: Result<Path<String>, PathRejection>,
 ) -> Result<Response, RequestError> {
     let Path(id) = id.map_err(|e| RequestError::new(e.status(), e.body_text()))?;
-    let catalogue = desk
-        .handles
-        .catalogue
-        .read()
-        .unwrap_or_else(PoisonError::into_inner);
+    let catalogue = desk.handles.catalogue.read_unpoisoned();
     let item = catalogue
         .items()
         .iter()
@@ -276,11 +270,7 @@ async fn clear(
 }
 
 async fn list_triggers(State(desk): State<Arc<Desk>>) -> Response {
-    let catalogue = desk
-        .handles
-        .catalogue
-        .read()
-        .unwrap_or_else(PoisonError::into_inner);
+    let catalogue = desk.handles.catalogue.read_unpoisoned();
     let triggers: Vec<&GiftTrigger> = catalogue.triggers().iter().map(AsRef::as_ref).collect();
     Json(triggers).into_response()
 }

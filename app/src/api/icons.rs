@@ -5,7 +5,7 @@ use std::io::Cursor;
 
 use image::{ImageFormat, Rgba, RgbaImage, imageops};
 
-use super::catalogue::{CatalogueError, GiftShape};
+use super::gift_shape::GiftShape;
 
 /// Side of every item picture, in pixels (T.I.T.S.'s `encodedImage` is 256×256).
 pub const ICON_SIZE: u32 = 256;
@@ -13,7 +13,7 @@ pub const ICON_SIZE: u32 = 256;
 const CLEAR: Rgba<u8> = Rgba([0, 0, 0, 0]);
 
 /// Draws the built-in icon for `shape` in `colour` and encodes it as PNG.
-pub fn builtin_icon_png(shape: GiftShape, colour: [u8; 3]) -> Result<Vec<u8>, CatalogueError> {
+pub fn builtin_icon_png(shape: GiftShape, colour: [u8; 3]) -> Result<Vec<u8>, image::ImageError> {
     let image = match shape {
         GiftShape::Box | GiftShape::PngBox => draw_box(colour),
         GiftShape::Ball => draw_ball(colour),
@@ -25,8 +25,8 @@ pub fn builtin_icon_png(shape: GiftShape, colour: [u8; 3]) -> Result<Vec<u8>, Ca
 
 /// Decodes a user picture (PNG or JPEG), scales it to fit a 256×256 square keeping its
 /// aspect ratio, centres it on a transparent background and re-encodes it as PNG.
-pub fn fit_user_picture(bytes: &[u8]) -> Result<Vec<u8>, CatalogueError> {
-    let decoded = image::load_from_memory(bytes).map_err(CatalogueError::Image)?;
+pub fn fit_user_picture(bytes: &[u8]) -> Result<Vec<u8>, image::ImageError> {
+    let decoded = image::load_from_memory(bytes)?;
     let fitted = decoded
         .resize(ICON_SIZE, ICON_SIZE, imageops::FilterType::Triangle)
         .to_rgba8();
@@ -37,11 +37,9 @@ pub fn fit_user_picture(bytes: &[u8]) -> Result<Vec<u8>, CatalogueError> {
     encode_png(&square)
 }
 
-fn encode_png(image: &RgbaImage) -> Result<Vec<u8>, CatalogueError> {
+fn encode_png(image: &RgbaImage) -> Result<Vec<u8>, image::ImageError> {
     let mut bytes = Cursor::new(Vec::new());
-    image
-        .write_to(&mut bytes, ImageFormat::Png)
-        .map_err(CatalogueError::Image)?;
+    image.write_to(&mut bytes, ImageFormat::Png)?;
     Ok(bytes.into_inner())
 }
 

@@ -4,7 +4,7 @@
 //! waits for the server.
 
 use std::sync::mpsc::{Receiver, SyncSender, TryRecvError, TrySendError, sync_channel};
-use std::sync::{Arc, PoisonError, RwLock};
+use std::sync::{Arc, RwLock};
 
 use pliant_avatar::HumanoidBone;
 use serde::{Deserialize, Serialize};
@@ -12,6 +12,7 @@ use tokio::sync::broadcast;
 
 use super::catalogue::{GiftItem, SharedCatalogue};
 use super::command::ApiCommand;
+use crate::sync::RwLockExt as _;
 
 /// Commands that may wait for the runtime before the API answers 503 "busy".
 pub const DEFAULT_COMMAND_QUEUE: usize = 1024;
@@ -190,10 +191,7 @@ impl ApiHandles {
     }
 
     pub(crate) fn read_published(&self) -> (Arc<ApiState>, u64) {
-        let published = self
-            .published
-            .read()
-            .unwrap_or_else(PoisonError::into_inner);
+        let published = self.published.read_unpoisoned();
         (Arc::clone(&published.state), published.gifts_drained)
     }
 
@@ -218,10 +216,7 @@ pub struct RuntimeEnd {
 impl RuntimeEnd {
     /// The state published last (the supervisor republishes it with a new health).
     pub fn last_state(&self) -> Arc<ApiState> {
-        let published = self
-            .published
-            .read()
-            .unwrap_or_else(PoisonError::into_inner);
+        let published = self.published.read_unpoisoned();
         Arc::clone(&published.state)
     }
 
@@ -240,10 +235,7 @@ impl RuntimeEnd {
     /// `queued` counting gifts received but not yet spawned, so the API's cap arithmetic
     /// (`objects + queued + still in the channel`) stays exact.
     pub fn publish_state(&mut self, state: ApiState) {
-        let mut published = self
-            .published
-            .write()
-            .unwrap_or_else(PoisonError::into_inner);
+        let mut published = self.published.write_unpoisoned();
         published.state = Arc::new(state);
         published.gifts_drained = self.gifts_drained;
     }

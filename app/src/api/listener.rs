@@ -10,10 +10,11 @@ use std::io;
 use std::net::{IpAddr, SocketAddr};
 use std::pin::Pin;
 use std::sync::atomic::{AtomicU64, Ordering};
-use std::sync::{Arc, Mutex, PoisonError};
+use std::sync::{Arc, Mutex};
 use std::task::{Context, Poll};
 use std::time::{Duration, Instant};
 
+use crate::sync::MutexExt as _;
 use axum::Router;
 use axum::extract::ConnectInfo;
 use hyper::server::conn::http1;
@@ -49,7 +50,7 @@ pub(crate) struct Admitted {
 impl ConnectionLimits {
     /// A place for one more connection from `ip`, or `None` when it has too many.
     pub(crate) fn admit(self: &Arc<Self>, ip: IpAddr) -> Option<Admitted> {
-        let mut open = self.open.lock().unwrap_or_else(PoisonError::into_inner);
+        let mut open = self.open.lock_unpoisoned();
         let count = open.entry(ip).or_insert(0);
         if *count >= MAX_CONNECTIONS_PER_IP {
             return None;
@@ -64,11 +65,7 @@ impl ConnectionLimits {
 
 impl Drop for Admitted {
     fn drop(&mut self) {
-        let mut open = self
-            .limits
-            .open
-            .lock()
-            .unwrap_or_else(PoisonError::into_inner);
+        let mut open = self.limits.open.lock_unpoisoned();
         if let Some(count) = open.get_mut(&self.ip) {
             *count = count.saturating_sub(1);
             if *count == 0 {

@@ -29,6 +29,7 @@ mod command;
 mod config;
 mod desk;
 mod error;
+mod gift_shape;
 mod guard;
 mod http;
 mod icons;
@@ -39,13 +40,14 @@ pub mod tits;
 mod ws;
 
 pub use catalogue::{
-    CatalogueError, GiftCatalogue, GiftItem, GiftShape, GiftTrigger, SharedCatalogue, UserItemSpec,
+    CatalogueError, GiftCatalogue, GiftItem, GiftTrigger, SharedCatalogue, ThrowFrom, UserItemSpec,
     stable_guid,
 };
-pub use command::{ApiCommand, ThrowFrom, ThrowOrder};
+pub use command::{ApiCommand, ThrowOrder};
 pub use config::{ApiConfig, RateLimit};
 pub use desk::{ThrowOutcome, ThrowRequest};
 pub use error::{ApiError, RequestError};
+pub use gift_shape::GiftShape;
 pub use icons::ICON_SIZE;
 pub use link::{
     ApiHandles, ApiState, AvatarStatus, DEFAULT_COMMAND_QUEUE, DEFAULT_OBJECT_CAP, HitEvent,

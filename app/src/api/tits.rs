@@ -8,8 +8,8 @@
 //! the same refusal gets on the REST API) and `data.message`.
 
 use std::net::{IpAddr, SocketAddr};
+use std::sync::Arc;
 use std::sync::atomic::{AtomicU64, Ordering};
-use std::sync::{Arc, PoisonError};
 use std::time::{SystemTime, UNIX_EPOCH};
 
 use axum::Router;
@@ -29,6 +29,7 @@ use super::desk::{Caller, Desk, TriggerEvent};
 use super::error::RequestError;
 use super::link::HitEvent;
 use super::{http, ws};
+use crate::sync::RwLockExt as _;
 
 /// The `apiName` of every T.I.T.S. message.
 pub const API_NAME: &str = "TITSPublicApi";
@@ -352,11 +353,7 @@ fn respond(
             ))
         }
         "TITSTriggerListRequest" => {
-            let catalogue = desk
-                .handles
-                .catalogue
-                .read()
-                .unwrap_or_else(PoisonError::into_inner);
+            let catalogue = desk.handles.catalogue.read_unpoisoned();
             let triggers: Vec<Value> = catalogue
                 .triggers()
                 .iter()
@@ -383,11 +380,7 @@ fn respond(
 }
 
 fn item_list(desk: &Desk, send_image: bool) -> Value {
-    let catalogue = desk
-        .handles
-        .catalogue
-        .read()
-        .unwrap_or_else(PoisonError::into_inner);
+    let catalogue = desk.handles.catalogue.read_unpoisoned();
     let items: Vec<Value> = catalogue
         .items()
         .iter()

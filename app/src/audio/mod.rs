@@ -9,12 +9,13 @@ pub mod sounds;
 
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
-use std::sync::{Arc, Mutex, PoisonError};
+use std::sync::{Arc, Mutex};
 
 pub use mixer::{Mixer, Sound, gain_for_impulse};
 pub use output::AudioOut;
 
 use crate::api::GiftItem;
+use crate::sync::MutexExt as _;
 
 /// The sounds of hits, and the device they play on.
 #[derive(Debug)]
@@ -74,7 +75,7 @@ impl HitSounds {
     }
 
     fn lock(&self) -> std::sync::MutexGuard<'_, Mixer> {
-        self.mixer.lock().unwrap_or_else(PoisonError::into_inner)
+        self.mixer.lock_unpoisoned()
     }
 
     /// Plays `item`'s sound for a hit of `impulse` N·s at `pan` (−1 left .. 1 right).

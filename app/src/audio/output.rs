@@ -2,11 +2,12 @@
 //! [`Mixer`]. No device, or one that refuses every format we offer, means silence and one
 //! warning; the app runs the same.
 
-use std::sync::{Arc, Mutex, PoisonError};
+use std::sync::{Arc, Mutex};
 
 use cpal::traits::{DeviceTrait as _, HostTrait as _, StreamTrait as _};
 
 use super::mixer::Mixer;
+use crate::sync::MutexExt as _;
 
 /// A playing output stream (dropping it stops the sound).
 pub struct AudioOut {
@@ -65,10 +66,7 @@ impl AudioOut {
             cpal::SampleFormat::F32 => device.build_output_stream(
                 config,
                 move |out: &mut [f32], _| {
-                    shared
-                        .lock()
-                        .unwrap_or_else(PoisonError::into_inner)
-                        .mix(out, channels);
+                    shared.lock_unpoisoned().mix(out, channels);
                 },
                 on_error,
                 None,
@@ -79,10 +77,7 @@ impl AudioOut {
                     config,
                     move |out: &mut [i16], _| {
                         scratch.resize(out.len(), 0.0);
-                        shared
-                            .lock()
-                            .unwrap_or_else(PoisonError::into_inner)
-                            .mix(&mut scratch, channels);
+                        shared.lock_unpoisoned().mix(&mut scratch, channels);
                         for (o, s) in out.iter_mut().zip(&scratch) {
                             *o = (s * f32::from(i16::MAX)) as i16;
                         }

@@ -4,7 +4,7 @@
 
 use std::collections::VecDeque;
 use std::path::PathBuf;
-use std::sync::{Arc, PoisonError};
+use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 use anyhow::Context as _;
@@ -28,6 +28,7 @@ use crate::feedback::HitFeedback;
 use crate::runtime::{Command, Notice, Runtime, RuntimeOptions, Snapshot, load_avatar};
 use crate::settings::{AvatarSettings, BackgroundSetting, Settings, SourceSetting};
 use crate::source_watch::SourceWatch;
+use crate::sync::RwLockExt as _;
 
 /// Settings are written at most this often.
 const SAVE_EVERY: Duration = Duration::from_secs(1);
@@ -79,7 +80,7 @@ impl PliantApp {
         let settings = start.settings;
         let settings_path = start.path;
         let mut messages = VecDeque::new();
-        let builtin = load_avatar(None).map_err(anyhow::Error::msg)?;
+        let builtin = load_avatar(None)?;
         let mut runtime_options = RuntimeOptions::from_settings(&settings, builtin);
         if !options.api {
             runtime_options.api = None;
@@ -120,12 +121,12 @@ impl PliantApp {
         if let Some(path) = settings.avatar.path.clone()
             && let Err(e) = jobs.load_avatar(0, Some(path))
         {
-            messages.push_back((Instant::now(), Notice::Error(e)));
+            messages.push_back((Instant::now(), Notice::Error(e.to_string())));
         }
         if let Some(second) = &settings.second_avatar
             && let Err(e) = jobs.load_avatar(1, second.path.clone())
         {
-            messages.push_back((Instant::now(), Notice::Error(e)));
+            messages.push_back((Instant::now(), Notice::Error(e.to_string())));
         }
         let stream = StreamWindow::new(start.open_stream);
         let feedback = HitFeedback::new(runtime.api_handles().subscribe_hits());
@@ -388,8 +389,9 @@ impl PliantApp {
                     self.mark_dirty();
                 }
                 Err(e) => {
-                    self.load_errors[slot] = Some(e.clone());
-                    self.message(Notice::Error(e));
+                    let text = e.to_string();
+                    self.load_errors[slot] = Some(text.clone());
+                    self.message(Notice::Error(text));
                 }
             },
             JobResult::Picked { purpose, path } => {
@@ -397,7 +399,7 @@ impl PliantApp {
                     self.picked(purpose, path);
                 }
             }
-            JobResult::DialogFailed(e) => self.message(Notice::Error(e)),
+            JobResult::DialogFailed(e) => self.message(Notice::Error(e.to_string())),
         }
     }
 
@@ -459,12 +461,12 @@ impl PliantApp {
             UiCommand::Runtime(command) => self.runtime.send(command),
             UiCommand::LoadAvatar(slot, path) => {
                 if let Err(e) = self.jobs.load_avatar(slot, path) {
-                    self.message(Notice::Error(e));
+                    self.message(Notice::Error(e.to_string()));
                 }
             }
             UiCommand::PickFile(purpose) => {
                 if let Err(e) = self.jobs.pick_file(purpose) {
-                    self.message(Notice::Error(e));
+                    self.message(Notice::Error(e.to_string()));
                 }
             }
             UiCommand::DropGift => self.drop_gift(),
@@ -491,7 +493,7 @@ impl PliantApp {
                 let config = Some(self.settings.api.clone());
                 match self.runtime.restart_api(config) {
                     Ok(()) => self.message(Notice::Info("gift API restarted".into())),
-                    Err(e) => self.message(Notice::Error(e)),
+                    Err(e) => self.message(Notice::Error(e.to_string())),
                 }
             }
             UiCommand::SaveSettings => self.mark_dirty(),
@@ -525,7 +527,7 @@ impl PliantApp {
         }
         let item = {
             let catalogue = self.runtime.catalogue();
-            let catalogue = catalogue.read().unwrap_or_else(PoisonError::into_inner);
+            let catalogue = catalogue.read_unpoisoned();
             catalogue
                 .find_item(&gifts.item)
                 .or_else(|| catalogue.items().first())

@@ -8,7 +8,24 @@ use std::sync::mpsc::{Receiver, Sender, channel};
 use pliant_avatar::Avatar;
 
 use super::command::FilePurpose;
-use crate::runtime::{Slot, load_avatar};
+use crate::runtime::{AvatarLoadError, Slot, load_avatar};
+
+/// Why a background job could not start.
+#[derive(Debug, thiserror::Error)]
+pub enum JobError {
+    /// The loader thread could not be started.
+    #[error("cannot start loading: {0}")]
+    StartLoading(std::io::Error),
+    /// No desktop portal to show a file dialog.
+    #[error(
+        "No file dialog available: the desktop portal needs a D-Bus session. \
+         Type the path instead, or drop the file on the window."
+    )]
+    NoPortal,
+    /// The dialog's thread or runtime could not be started.
+    #[error("cannot open a file dialog: {0}")]
+    Dialog(std::io::Error),
+}
 
 /// A finished job.
 pub enum JobResult {
@@ -18,8 +35,8 @@ pub enum JobResult {
         slot: Slot,
         /// The file (`None` = built-in).
         path: Option<PathBuf>,
-        /// The avatar or a readable error.
-        result: Result<Arc<Avatar>, String>,
+        /// The avatar or why it could not load.
+        result: Result<Arc<Avatar>, AvatarLoadError>,
     },
     /// A file dialog closed.
     Picked {
@@ -29,7 +46,7 @@ pub enum JobResult {
         path: Option<PathBuf>,
     },
     /// A file dialog could not open.
-    DialogFailed(String),
+    DialogFailed(JobError),
 }
 
 /// Starts jobs and collects their results.
@@ -63,7 +80,7 @@ impl Jobs {
     }
 
     /// Loads an avatar on a thread.
-    pub fn load_avatar(&mut self, slot: Slot, path: Option<PathBuf>) -> Result<(), String> {
+    pub fn load_avatar(&mut self, slot: Slot, path: Option<PathBuf>) -> Result<(), JobError> {
         let sender = self.sender.clone();
         let repaint = self.repaint.clone();
         std::thread::Builder::new()
@@ -75,7 +92,7 @@ impl Jobs {
                     ctx.request_repaint();
                 }
             })
-            .map_err(|e| format!("cannot start loading: {e}"))?;
+            .map_err(JobError::StartLoading)?;
         if let Some(flag) = self.loading.get_mut(slot) {
             *flag = true;
         }
@@ -83,16 +100,12 @@ impl Jobs {
     }
 
     /// Opens a file dialog (the xdg-desktop-portal on Linux) on a thread.
-    pub fn pick_file(&mut self, purpose: FilePurpose) -> Result<(), String> {
+    pub fn pick_file(&mut self, purpose: FilePurpose) -> Result<(), JobError> {
         if self.dialog_open {
             return Ok(());
         }
         if cfg!(target_os = "linux") && std::env::var_os("DBUS_SESSION_BUS_ADDRESS").is_none() {
-            return Err(
-                "No file dialog available: the desktop portal needs a D-Bus session. \
-                        Type the path instead, or drop the file on the window."
-                    .into(),
-            );
+            return Err(JobError::NoPortal);
         }
         let sender = self.sender.clone();
         let repaint = self.repaint.clone();
@@ -108,7 +121,7 @@ impl Jobs {
                     ctx.request_repaint();
                 }
             })
-            .map_err(|e| format!("cannot open a file dialog: {e}"))?;
+            .map_err(JobError::Dialog)?;
         self.dialog_open = true;
         Ok(())
     }
@@ -131,11 +144,11 @@ impl Jobs {
 }
 
 /// The dialog itself; the portal backend is async, so it runs on a small tokio runtime.
-fn run_dialog(purpose: FilePurpose) -> Result<Option<PathBuf>, String> {
+fn run_dialog(purpose: FilePurpose) -> Result<Option<PathBuf>, JobError> {
     let runtime = tokio::runtime::Builder::new_current_thread()
         .enable_all()
         .build()
-        .map_err(|e| format!("cannot open a file dialog: {e}"))?;
+        .map_err(JobError::Dialog)?;
     let dialog = rfd::AsyncFileDialog::new();
     let dialog = match purpose {
         FilePurpose::Avatar(_) => dialog

@@ -11,10 +11,11 @@
 //! `--stream-size`.
 
 use std::sync::atomic::{AtomicBool, Ordering};
-use std::sync::{Arc, Mutex, PoisonError};
+use std::sync::{Arc, Mutex};
 
 use super::view3d::{self, SceneView};
 use crate::settings::BackgroundSetting;
+use crate::sync::MutexExt as _;
 
 /// The stream window's title, exactly.
 pub const STREAM_TITLE: &str = "pliant — stream";
@@ -62,8 +63,7 @@ impl StreamWindow {
         let pixels = (stream.width.max(16), stream.height.max(16));
         let ppp = self
             .pixels_per_point
-            .lock()
-            .unwrap_or_else(PoisonError::into_inner)
+            .lock_unpoisoned()
             .unwrap_or_else(|| ctx.pixels_per_point());
         let size = points_for_pixels(pixels, ppp);
         let builder = egui::ViewportBuilder::default()
@@ -91,7 +91,7 @@ impl StreamWindow {
                     view3d::show(ui, rect, &scene, has_gpu);
                 } else {
                     let own = ui.ctx().pixels_per_point();
-                    let mut known = scale.lock().unwrap_or_else(PoisonError::into_inner);
+                    let mut known = scale.lock_unpoisoned();
                     if *known != Some(own) {
                         // Another scale than the control window's: ask for the right size
                         // at once (the builder follows from the next frame on).

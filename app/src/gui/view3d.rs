@@ -9,7 +9,7 @@ mod springs;
 
 use std::collections::HashMap;
 use std::path::PathBuf;
-use std::sync::{Arc, Mutex, PoisonError};
+use std::sync::{Arc, Mutex};
 use std::time::Instant;
 
 use glam::{Mat4, Vec2, Vec3, Vec4};
@@ -24,6 +24,7 @@ use self::springs::SpringBones;
 use crate::api::GiftShape;
 use crate::runtime::{LatencyProbe, SnapshotCell};
 use crate::settings::{BackgroundSetting, CameraShot, FramingSetting, StreamSettings};
+use crate::sync::MutexExt as _;
 
 /// Mesh bounds by drawn body (slot, twin, model generation).
 type BoundsCache = HashMap<(usize, bool, u64), Arc<BodyBounds>>;
@@ -96,15 +97,12 @@ impl SceneView {
 
     /// Replaces the stream settings (resolution, background, meter).
     pub(crate) fn set_stream_settings(&self, stream: StreamSettings) {
-        *self.stream.lock().unwrap_or_else(PoisonError::into_inner) = stream;
+        *self.stream.lock_unpoisoned() = stream;
     }
 
     /// The stream settings in force.
     pub(crate) fn stream_settings(&self) -> StreamSettings {
-        self.stream
-            .lock()
-            .unwrap_or_else(PoisonError::into_inner)
-            .clone()
+        self.stream.lock_unpoisoned().clone()
     }
 
     /// The frame for now, from the newest snapshot; reports its latency.
@@ -116,7 +114,7 @@ impl SceneView {
         let mut avatars = Vec::new();
         let mut meter_index = 0;
         let time_s = self.started.elapsed().as_secs_f64();
-        let mut springs = self.springs.lock().unwrap_or_else(PoisonError::into_inner);
+        let mut springs = self.springs.lock_unpoisoned();
         for view in &snapshot.avatars {
             let pose = view.pose_at(alpha);
             let key = (view.slot, view.twin, view.model_generation);
@@ -186,7 +184,7 @@ impl SceneView {
 impl SceneView {
     /// The union of every drawn body's posed mesh bounds (measured once per model).
     fn posed_bounds(&self, avatars: &[AvatarDraw]) -> Option<PosedBounds> {
-        let mut cache = self.bounds.lock().unwrap_or_else(PoisonError::into_inner);
+        let mut cache = self.bounds.lock_unpoisoned();
         cache.retain(|key, _| avatars.iter().any(|a| a.key == *key));
         let mut union: Option<PosedBounds> = None;
         for a in avatars {

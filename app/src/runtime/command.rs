@@ -7,9 +7,9 @@ use std::path::PathBuf;
 use std::sync::Arc;
 
 use pliant_avatar::Avatar;
+use pliant_scenes::SceneId;
 use pliant_sim::{Controller, SimConfig};
 
-use super::scene::ScenePreset;
 use crate::api::{ApiCommand, ThrowOrder};
 use crate::settings::SourceSetting;
 
@@ -107,4 +107,39 @@ pub enum Command {
     /// Nothing in the app sends it.
     #[doc(hidden)]
     CrashForTest,
+}
+
+/// Who moves the subject (slot 0) while a preset plays.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum SubjectMotion {
+    /// The scene's own script (the whole scene plays by itself).
+    #[default]
+    Scripted,
+    /// The performer's live input (or whatever source slot 0 has).
+    Performer,
+}
+
+/// A scene to play.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ScenePreset {
+    /// Which scene.
+    pub scene: SceneId,
+    /// The subject's k_stiff at the start (1..9; the slaps are shown relaxed and braced).
+    pub subject_k_stiff: f32,
+    /// Who moves the subject.
+    pub subject: SubjectMotion,
+    /// Start over at the end.
+    pub looping: bool,
+}
+
+impl ScenePreset {
+    /// `scene` with its first k_stiff, scripted subject, looping.
+    pub fn new(scene: SceneId) -> Self {
+        Self {
+            scene,
+            subject_k_stiff: scene.subject_k_stiffs().first().copied().unwrap_or(1.0),
+            subject: SubjectMotion::Scripted,
+            looping: true,
+        }
+    }
 }

@@ -7,7 +7,9 @@ use std::time::Duration;
 
 use anyhow::Context as _;
 
-use super::{Notice, Runtime, RuntimeOptions, load_avatar};
+use super::avatar_file::load_avatar;
+use super::handle::{Runtime, RuntimeOptions};
+use super::notice::Notice;
 use crate::settings::{Settings, SourceSetting};
 
 /// The avatar given to the headless server cannot be used (the CLI exits with status 2).
@@ -86,7 +88,7 @@ impl HeadlessServer {
             AvatarChoice::Default => None,
             AvatarChoice::File(path) => Some(path.as_path()),
         };
-        let avatar = load_avatar(path).map_err(UnusableAvatar)?;
+        let avatar = load_avatar(path).map_err(|e| UnusableAvatar(e.to_string()))?;
         let mut runtime_options = RuntimeOptions::from_settings(&settings, avatar);
         // No one watches a headless ONEWAY twin.
         runtime_options.compare = false;

@@ -11,18 +11,99 @@ use std::sync::Arc;
 use glam::Vec3;
 use pliant_avatar::{Avatar, HumanoidBone, Pose, RigidTransform};
 use pliant_ik::velocity::VelocityEstimator;
-use pliant_ik::{BodySolver, SolverConfig, TPoseSample, ThreePointTargets, calibrate};
+use pliant_ik::{
+    BodySolver, CalibrationError, SolverConfig, TPoseSample, ThreePointTargets, calibrate,
+};
 use pliant_input::recording::frames::{FrameFileHeader, FrameRecorder};
 use pliant_input::{SourceClock, StiffnessMapping, TrackingFrame};
-use pliant_sim::{AvatarConfig, AvatarId, Controller, SimConfig, World};
+use pliant_sim::{AvatarConfig, AvatarId, Controller, SimConfig, SimError, World};
 
 use super::expressions::Expressions;
 use super::snapshot::{AvatarView, SourceView};
-use super::source::{InputSource, Sample};
+use super::source::{InputSource, Sample, SourceError};
 use crate::settings::SourceSetting;
 
 /// k_stiff range of the paper.
 pub(crate) const K_RANGE: (f32, f32) = (1.0, 9.0);
+
+/// The library error a recorder reports (kept whole, shown after our own sentence).
+type RecorderError = pliant_input::recording::RecordingError;
+
+/// Why a performer's body could not be put in the world.
+#[derive(Debug, thiserror::Error)]
+#[error("cannot simulate {name}: {source}")]
+pub(crate) struct BodyError {
+    /// The performer's display name.
+    name: String,
+    /// The sim's reason.
+    source: SimError,
+}
+
+/// Why calibration did not happen.
+#[derive(Debug, thiserror::Error)]
+pub(crate) enum CalibrateError {
+    /// No frame has arrived from a live source.
+    #[error("no live input to calibrate from")]
+    NoInput,
+    /// The newest frame lacks the head or a hand.
+    #[error("calibration needs tracked head and hands")]
+    Untracked,
+    /// The T-pose could not be measured.
+    #[error(transparent)]
+    Measure(#[from] CalibrationError),
+}
+
+/// Why recording could not start or finish.
+#[derive(Debug, thiserror::Error)]
+pub(crate) enum RecordError {
+    /// The file could not be created.
+    #[error("cannot create {}: {source}", path.display())]
+    Create {
+        /// The file.
+        path: std::path::PathBuf,
+        /// The I/O error.
+        source: std::io::Error,
+    },
+    /// The header could not be written.
+    #[error("cannot record to {}: {source}", path.display())]
+    Start {
+        /// The file.
+        path: std::path::PathBuf,
+        /// The recorder's reason.
+        source: RecorderError,
+    },
+    /// The last frames could not be written.
+    #[error(transparent)]
+    Finish(RecorderError),
+}
+
+/// How a slot is set up, apart from its avatar: what a slot keeps when it gets another
+/// avatar or the sim is rebuilt.
+#[derive(Clone, Debug)]
+pub(crate) struct SlotSetup {
+    /// The motion source.
+    pub source: SourceSetting,
+    /// Controller of the main body.
+    pub controller: Controller,
+    /// Physics parameters.
+    pub sim: SimConfig,
+    /// Whether the trigger drives k_stiff.
+    pub k_from_trigger: bool,
+}
+
+impl Default for SlotSetup {
+    /// A new second slot: the head-turn motion under PLIANT, the trigger driving k_stiff.
+    fn default() -> Self {
+        SlotSetup {
+            source: SourceSetting::Scripted {
+                motion: pliant_ik::motions::Motion::HeadTurn,
+            },
+            controller: Controller::Pliant,
+            sim: SimConfig::default(),
+            k_from_trigger: true,
+        }
+    }
+}
 
 /// One sim body following a performer.
 pub(crate) struct Body {
@@ -88,6 +169,47 @@ pub(crate) struct Performer {
 }
 
 impl Performer {
+    /// Makes a performer and opens its source, falling back to the rest pose when the
+    /// source cannot open (the error is returned for a notice).
+    pub(crate) fn open(
+        slot: usize,
+        avatar: Arc<Avatar>,
+        generation: u64,
+        setup: SlotSetup,
+        auto_blink: bool,
+        clock: SourceClock,
+        now_s: f64,
+    ) -> (Performer, Option<SourceError>) {
+        let (source, setting, error) =
+            match InputSource::open(&setup.source, &avatar.skeleton, clock, now_s) {
+                Ok(source) => (source, setup.source, None),
+                Err(e) => (InputSource::Idle, SourceSetting::Idle, Some(e)),
+            };
+        let expressions = Expressions::new(auto_blink, now_s, 0x5eed + slot as u64);
+        let performer = Performer::new(
+            slot,
+            avatar,
+            generation,
+            source,
+            setting,
+            setup.controller,
+            setup.sim,
+            setup.k_from_trigger,
+            expressions,
+        );
+        (performer, error)
+    }
+
+    /// The slot's setup, to make it again around another avatar.
+    pub(crate) fn setup(&self) -> SlotSetup {
+        SlotSetup {
+            source: self.source_setting.clone(),
+            controller: self.controller,
+            sim: self.sim.clone(),
+            k_from_trigger: self.k_from_trigger,
+        }
+    }
+
     /// A performer with a model and an opened source.
     #[expect(
         clippy::too_many_arguments,
@@ -143,7 +265,7 @@ impl Performer {
         world: &mut World,
         placements: &[Vec3],
         compare: bool,
-    ) -> Result<(), String> {
+    ) -> Result<(), BodyError> {
         self.remove_bodies(world);
         self.resync_pending = true;
         let vertices = self.avatar.rest_vertices_by_bone();
@@ -169,7 +291,10 @@ impl Performer {
             };
             let id = world
                 .add_avatar(&self.avatar.skeleton, vertices.as_deref(), config)
-                .map_err(|e| format!("cannot simulate {}: {e}", self.name))?;
+                .map_err(|source| BodyError {
+                    name: self.name.clone(),
+                    source,
+                })?;
             let mut pose = self.avatar.skeleton.rest_pose();
             pose.hips_position += placement;
             self.bodies.push(Body {
@@ -196,7 +321,7 @@ impl Performer {
         setting: SourceSetting,
         clock: SourceClock,
         now_s: f64,
-    ) -> Result<(), String> {
+    ) -> Result<(), SourceError> {
         let source = InputSource::open(&setting, &self.avatar.skeleton, clock, now_s)?;
         self.source = source;
         self.source_setting = setting;
@@ -329,15 +454,12 @@ impl Performer {
     }
 
     /// Scales 3-point input so the performer's T-pose matches the avatar's.
-    pub(crate) fn calibrate(&mut self) -> Result<f32, String> {
-        let frame = self
-            .last_frame
-            .as_ref()
-            .ok_or("no live input to calibrate from")?;
+    pub(crate) fn calibrate(&mut self) -> Result<f32, CalibrateError> {
+        let frame = self.last_frame.as_ref().ok_or(CalibrateError::NoInput)?;
         let (Some(head), Some(left_hand), Some(right_hand)) =
             (frame.head, frame.left_hand, frame.right_hand)
         else {
-            return Err("calibration needs tracked head and hands".into());
+            return Err(CalibrateError::Untracked);
         };
         let sample = TPoseSample {
             head,
@@ -345,30 +467,36 @@ impl Performer {
             right_hand,
             floor_height: 0.0,
         };
-        let scale = calibrate(&self.avatar.skeleton, &sample).map_err(|e| e.to_string())?;
+        let scale = calibrate(&self.avatar.skeleton, &sample)?;
         self.scale = scale;
         self.solver.reset();
         Ok(scale)
     }
 
     /// Starts recording every new input frame to `path`.
-    pub(crate) fn start_recording(&mut self, path: &Path) -> Result<(), String> {
-        let file =
-            File::create(path).map_err(|e| format!("cannot create {}: {e}", path.display()))?;
+    pub(crate) fn start_recording(&mut self, path: &Path) -> Result<(), RecordError> {
+        let file = File::create(path).map_err(|source| RecordError::Create {
+            path: path.to_owned(),
+            source,
+        })?;
         let header = FrameFileHeader::new(self.source.describe());
-        let recorder = FrameRecorder::new(BufWriter::new(file), &header)
-            .map_err(|e| format!("cannot record to {}: {e}", path.display()))?;
+        let recorder = FrameRecorder::new(BufWriter::new(file), &header).map_err(|source| {
+            RecordError::Start {
+                path: path.to_owned(),
+                source,
+            }
+        })?;
         self.recorder = Some(recorder);
         Ok(())
     }
 
     /// Stops recording; returns the number of frames written.
-    pub(crate) fn stop_recording(&mut self) -> Result<u64, String> {
+    pub(crate) fn stop_recording(&mut self) -> Result<u64, RecordError> {
         match self.recorder.take() {
             Some(recorder) => recorder
                 .finish()
                 .map(|(_, frames)| frames)
-                .map_err(|e| e.to_string()),
+                .map_err(RecordError::Finish),
             None => Ok(0),
         }
     }
@@ -447,5 +575,57 @@ pub(crate) fn display_name(avatar: &Avatar) -> String {
         "default".into()
     } else {
         name.to_owned()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use std::time::Duration;
+
+    use pliant_input::hid::{DeviceModel, HidSource};
+    use pliant_sim::WorldConfig;
+
+    use super::*;
+    use crate::runtime::source::hid::HidMotion;
+    use crate::runtime::source::replay::{Replay, ds4_usb, wait_until};
+
+    #[test]
+    fn the_performer_takes_k_stiff_from_a_replayed_pad_trigger() {
+        let avatar = Arc::new(pliant_avatar::Avatar::builtin_default().expect("default avatar"));
+        let clock = SourceClock::start();
+        let replay = Replay {
+            reports: (0..20).map(|_| ds4_usb(0, 153, [0, 0, 0])).collect(),
+            gap: Duration::from_millis(1),
+        };
+        let device =
+            HidSource::spawn(replay, DeviceModel::DualShock4, "pad".into(), clock).expect("spawn");
+        let motion = HidMotion::new(device, &avatar.skeleton);
+        wait_until("the reports", || motion.report_count() == 20);
+        let setting = crate::settings::SourceSetting::Idle;
+        let mut performer = Performer::new(
+            0,
+            Arc::clone(&avatar),
+            0,
+            InputSource::Hid(Box::new(motion)),
+            setting,
+            Controller::Pliant,
+            SimConfig::default(),
+            true,
+            Expressions::new(false, 0.0, 1),
+        );
+        let mut world = World::new(WorldConfig::default());
+        performer
+            .add_bodies(&mut world, &[Vec3::ZERO], false)
+            .expect("bodies");
+        performer.drive(&mut world, clock.now());
+        // R2 = 153/255 = 0.6 → k_stiff = 1 + 8·0.6 = 5.8, in the performer and in the sim.
+        assert!(
+            (performer.k_stiff - 5.8).abs() < 1e-4,
+            "{}",
+            performer.k_stiff
+        );
+        let body = performer.bodies.first().expect("main body").id;
+        assert!((world.k_stiff(body).expect("k") - 5.8).abs() < 1e-4);
+        assert!(performer.source.describe().starts_with("HID pad (gamepad)"));
     }
 }

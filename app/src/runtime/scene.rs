@@ -8,11 +8,11 @@ use std::sync::Arc;
 
 use glam::Vec3;
 use pliant_avatar::{Avatar, HumanoidBone, Pose, PoseVelocity};
+use pliant_ik::SolverConfig;
+use pliant_input::Liveness;
 use pliant_scenes::{
     ActorBinding, ENTRANCE_S, Role, SceneDriver, SceneScript, entrance_pose, waiting_place,
 };
-use pliant_ik::SolverConfig;
-use pliant_input::Liveness;
 use pliant_sim::{AvatarConfig, AvatarId, Controller, GiftId, SimConfig, SimError, World};
 
 use super::command::{ScenePreset, SubjectMotion};
@@ -68,7 +68,6 @@ pub(crate) struct LiveScene {
     started_s: f64,
     entered: bool,
 }
-
 
 /// Adds an actor's avatar at its waiting place (rest pose, ONEWAY until the entrance ends).
 fn add_actor(
@@ -253,13 +252,13 @@ impl LiveScene {
             self.started_s = world.time() - ENTRANCE_S;
             scene_t = 0.0;
         }
-        let fired = self
-            .driver
-            .before_step(world, scene_t)
-            .map_err(|source| SceneError::Script {
-                title: self.title(),
-                source,
-            })?;
+        let fired =
+            self.driver
+                .before_step(world, scene_t)
+                .map_err(|source| SceneError::Script {
+                    title: self.title(),
+                    source,
+                })?;
         Ok(fired.iter().filter_map(|e| e.gift).collect())
     }
 

@@ -3,7 +3,7 @@
 //! the pointer swap; readers clone the `Arc` the same way. Neither side ever waits on the
 //! other's work, so a slow frame cannot slow physics.
 
-use std::sync::{Arc, Mutex, PoisonError};
+use std::sync::{Arc, Mutex};
 use std::time::Instant;
 
 use glam::Vec3;
@@ -12,6 +12,7 @@ use pliant_input::Liveness;
 use pliant_sim::Controller;
 
 use crate::api::GiftShape;
+use crate::sync::MutexExt as _;
 
 /// A file source's playback state.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -156,7 +157,7 @@ impl SnapshotCell {
     pub fn publish(&self, snapshot: Snapshot) {
         let snapshot = Arc::new(snapshot);
         let old = {
-            let mut slot = self.newest.lock().unwrap_or_else(PoisonError::into_inner);
+            let mut slot = self.newest.lock_unpoisoned();
             slot.replace(snapshot)
         };
         // The old snapshot is dropped here, outside the lock.
@@ -165,10 +166,7 @@ impl SnapshotCell {
 
     /// The newest snapshot, if the sim has published one.
     pub fn latest(&self) -> Option<Arc<Snapshot>> {
-        self.newest
-            .lock()
-            .unwrap_or_else(PoisonError::into_inner)
-            .clone()
+        self.newest.lock_unpoisoned().clone()
     }
 }
 

@@ -4,22 +4,88 @@
 //! input crate's); file sources are read here, on the sim thread, which only indexes frames
 //! already in memory.
 
-mod hid;
+pub(crate) mod hid;
+#[cfg(test)]
+pub(crate) mod replay;
 
 use std::io::BufReader;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use pliant_avatar::Skeleton;
 use pliant_ik::ThreePointTargets;
 use pliant_ik::motions::Motion;
-use pliant_input::bvh::{Bvh, BvhPlayer, RetargetOptions, retarget};
+use pliant_input::bvh::{Bvh, BvhError, BvhPlayer, RetargetError, RetargetOptions, retarget};
+use pliant_input::recording::RecordingError;
 use pliant_input::recording::frames::{FramePlayer, read_frames};
-use pliant_input::vmc::{VmcReceiver, VmcReceiverConfig};
+use pliant_input::vmc::{VmcError, VmcReceiver, VmcReceiverConfig};
 use pliant_input::{Liveness, SourceClock, TrackingFrame, TrackingSource};
 
-use self::hid::HidMotion;
+use self::hid::{HidMotion, HidOpenError};
+use super::command::Playback;
 use super::snapshot::PlaybackView;
 use crate::settings::SourceSetting;
+
+/// Why a source could not open, as a sentence for the status line.
+#[derive(Debug, thiserror::Error)]
+pub(crate) enum SourceError {
+    /// The VMC port could not be bound.
+    #[error("cannot listen for VMC on port {port}: {source}")]
+    Vmc {
+        /// The port.
+        port: u16,
+        /// The receiver's reason.
+        source: VmcError,
+    },
+    /// The HID device is missing or cannot be read.
+    #[error(transparent)]
+    Hid(#[from] HidOpenError),
+    /// A file could not be read.
+    #[error("cannot read {}: {source}", path.display())]
+    Read {
+        /// The file.
+        path: PathBuf,
+        /// The I/O error.
+        source: std::io::Error,
+    },
+    /// A file could not be opened.
+    #[error("cannot open {}: {source}", path.display())]
+    Open {
+        /// The file.
+        path: PathBuf,
+        /// The I/O error.
+        source: std::io::Error,
+    },
+    /// The BVH text does not parse.
+    #[error("{} is not a usable BVH: {source}", path.display())]
+    Bvh {
+        /// The file.
+        path: PathBuf,
+        /// The parser's reason.
+        source: BvhError,
+    },
+    /// The BVH skeleton does not map onto the avatar.
+    #[error("cannot retarget {}: {source}", path.display())]
+    Retarget {
+        /// The file.
+        path: PathBuf,
+        /// The retargeter's reason.
+        source: RetargetError,
+    },
+    /// The file is not a recording.
+    #[error("{} is not a pliant recording: {source}", path.display())]
+    Recording {
+        /// The file.
+        path: PathBuf,
+        /// The reader's reason.
+        source: RecordingError,
+    },
+    /// The recording has no frames.
+    #[error("{} holds no frames", path.display())]
+    Empty {
+        /// The file.
+        path: PathBuf,
+    },
+}
 
 /// What a source gives for one step.
 #[derive(Clone, Debug)]
@@ -66,7 +132,7 @@ impl InputSource {
         skeleton: &Skeleton,
         clock: SourceClock,
         now_s: f64,
-    ) -> Result<InputSource, String> {
+    ) -> Result<InputSource, SourceError> {
         match setting {
             SourceSetting::Scripted { motion } => Ok(InputSource::Scripted {
                 motion: *motion,
@@ -81,14 +147,22 @@ impl InputSource {
                 let config = VmcReceiverConfig { clock, ..defaults };
                 VmcReceiver::start(config)
                     .map(|r| InputSource::Vmc(Box::new(r)))
-                    .map_err(|e| format!("cannot listen for VMC on port {port}: {e}"))
+                    .map_err(|source| SourceError::Vmc {
+                        port: *port,
+                        source,
+                    })
             }
             SourceSetting::Hid {
                 path,
                 vendor_id,
                 product_id,
-            } => HidMotion::open(path, *vendor_id, *product_id, skeleton, clock)
-                .map(|h| InputSource::Hid(Box::new(h))),
+            } => Ok(InputSource::Hid(Box::new(HidMotion::open(
+                path,
+                *vendor_id,
+                *product_id,
+                skeleton,
+                clock,
+            )?))),
             SourceSetting::Bvh { path } => open_bvh(path, skeleton),
             SourceSetting::Recording { path } => open_recording(path),
             SourceSetting::Idle => Ok(InputSource::Idle),
@@ -182,8 +256,7 @@ impl FilePlayback {
     }
 
     /// Applies a playback action.
-    pub(crate) fn control(&mut self, action: super::command::Playback) {
-        use super::command::Playback;
+    pub(crate) fn control(&mut self, action: Playback) {
         match action {
             Playback::Play => self.playing = true,
             Playback::Pause => self.playing = false,
@@ -224,13 +297,22 @@ impl FilePlayback {
     }
 }
 
-fn open_bvh(path: &Path, skeleton: &Skeleton) -> Result<InputSource, String> {
-    let text = std::fs::read_to_string(path)
-        .map_err(|e| format!("cannot read {}: {e}", path.display()))?;
-    let bvh =
-        Bvh::parse(&text).map_err(|e| format!("{} is not a usable BVH: {e}", path.display()))?;
-    let clip = retarget(&bvh, skeleton, RetargetOptions::default())
-        .map_err(|e| format!("cannot retarget {}: {e}", path.display()))?;
+fn open_bvh(path: &Path, skeleton: &Skeleton) -> Result<InputSource, SourceError> {
+    let path_buf = || path.to_owned();
+    let text = std::fs::read_to_string(path).map_err(|source| SourceError::Read {
+        path: path_buf(),
+        source,
+    })?;
+    let bvh = Bvh::parse(&text).map_err(|source| SourceError::Bvh {
+        path: path_buf(),
+        source,
+    })?;
+    let clip = retarget(&bvh, skeleton, RetargetOptions::default()).map_err(|source| {
+        SourceError::Retarget {
+            path: path_buf(),
+            source,
+        }
+    })?;
     let duration = clip.duration();
     let name = path
         .file_name()
@@ -246,13 +328,20 @@ fn open_bvh(path: &Path, skeleton: &Skeleton) -> Result<InputSource, String> {
     )))
 }
 
-fn open_recording(path: &Path) -> Result<InputSource, String> {
-    let file =
-        std::fs::File::open(path).map_err(|e| format!("cannot open {}: {e}", path.display()))?;
-    let (header, frames) = read_frames(BufReader::new(file))
-        .map_err(|e| format!("{} is not a pliant recording: {e}", path.display()))?;
+fn open_recording(path: &Path) -> Result<InputSource, SourceError> {
+    let file = std::fs::File::open(path).map_err(|source| SourceError::Open {
+        path: path.to_owned(),
+        source,
+    })?;
+    let (header, frames) =
+        read_frames(BufReader::new(file)).map_err(|source| SourceError::Recording {
+            path: path.to_owned(),
+            source,
+        })?;
     if frames.is_empty() {
-        return Err(format!("{} holds no frames", path.display()));
+        return Err(SourceError::Empty {
+            path: path.to_owned(),
+        });
     }
     let player = FramePlayer::new(&header, frames);
     let duration = player.duration();
@@ -265,7 +354,6 @@ fn open_recording(path: &Path) -> Result<InputSource, String> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::runtime::command::Playback;
 
     #[test]
     fn scripted_motion_loops_and_bad_files_are_messages() {
@@ -289,7 +377,8 @@ mod tests {
         };
         let err = InputSource::open(&missing, &skeleton, clock, 0.0)
             .err()
-            .expect("a missing file fails");
+            .expect("a missing file fails")
+            .to_string();
         assert!(err.contains("cannot read"), "{err}");
     }
 

@@ -3,12 +3,12 @@
 //! triggers, and the gift API's addresses and token.
 
 use std::path::PathBuf;
-use std::sync::PoisonError;
 
 use super::PanelCx;
 use crate::api::{ThrowFrom, UserItemSpec};
 use crate::gui::command::{FilePurpose, UiCommand};
 use crate::runtime::Command;
+use crate::sync::RwLockExt as _;
 
 /// Bones a throw can aim at from the panel.
 const TARGETS: [&str; 6] = ["head", "chest", "hips", "leftHand", "rightHand", "leftFoot"];
@@ -47,8 +47,7 @@ impl GiftsPanel {
     pub fn ui(&mut self, ui: &mut egui::Ui, cx: &mut PanelCx<'_>) {
         let items: Vec<(String, String, f32, f32)> = cx
             .catalogue
-            .read()
-            .unwrap_or_else(PoisonError::into_inner)
+            .read_unpoisoned()
             .items()
             .iter()
             .map(|i| (i.id.clone(), i.name.clone(), i.mass_kg, i.size_m))
@@ -155,8 +154,7 @@ impl GiftsPanel {
         ui.heading("Triggers");
         let triggers: Vec<String> = cx
             .catalogue
-            .read()
-            .unwrap_or_else(PoisonError::into_inner)
+            .read_unpoisoned()
             .triggers()
             .iter()
             .map(|t| t.name.clone())

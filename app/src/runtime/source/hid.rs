@@ -9,8 +9,35 @@ use glam::Quat;
 use pliant_avatar::{RigidTransform, Skeleton};
 use pliant_ik::ThreePointTargets;
 use pliant_ik::motions::neutral_targets;
-use pliant_input::hid::{DeviceModel, HidDeviceInfo, HidSource, HidStatus, list_devices};
+use pliant_input::hid::{DeviceModel, HidDeviceInfo, HidError, HidSource, HidStatus, list_devices};
 use pliant_input::{Liveness, SourceClock, TrackingFrame, TrackingSource};
+
+/// Why a HID source could not open, as a sentence for the status line.
+#[derive(Debug, thiserror::Error)]
+pub(crate) enum HidOpenError {
+    /// The devices could not be enumerated.
+    #[error("cannot list HID devices: {0}")]
+    List(HidError),
+    /// No decodable device has the setting's path or IDs.
+    #[error(
+        "HID device {vendor_id:04x}:{product_id:04x} is not connected \
+         (unplugged, or no permission to read /dev/hidraw*)"
+    )]
+    NotConnected {
+        /// The USB vendor ID.
+        vendor_id: u16,
+        /// The USB product ID.
+        product_id: u16,
+    },
+    /// The device is there but cannot be read.
+    #[error("cannot open HID device {name}: {source}")]
+    Open {
+        /// The device's display name.
+        name: String,
+        /// The reader's reason.
+        source: HidError,
+    },
+}
 
 /// A HID device driving a standing pose.
 pub(crate) struct HidMotion {
@@ -27,16 +54,18 @@ impl HidMotion {
         product_id: u16,
         skeleton: &Skeleton,
         clock: SourceClock,
-    ) -> Result<HidMotion, String> {
-        let devices = list_devices().map_err(|e| format!("cannot list HID devices: {e}"))?;
-        let info = find_device(&devices, path, vendor_id, product_id).ok_or_else(|| {
-            format!(
-                "HID device {vendor_id:04x}:{product_id:04x} is not connected \
-                 (unplugged, or no permission to read /dev/hidraw*)"
-            )
+    ) -> Result<HidMotion, HidOpenError> {
+        let devices = list_devices().map_err(HidOpenError::List)?;
+        let info = find_device(&devices, path, vendor_id, product_id).ok_or(
+            HidOpenError::NotConnected {
+                vendor_id,
+                product_id,
+            },
+        )?;
+        let device = HidSource::open(info, clock).map_err(|source| HidOpenError::Open {
+            name: info.display_name(),
+            source,
         })?;
-        let device = HidSource::open(info, clock)
-            .map_err(|e| format!("cannot open HID device {}: {e}", info.display_name()))?;
         Ok(Self::new(device, skeleton))
     }
 
@@ -137,42 +166,9 @@ pub(crate) fn frame_around_standing(
 mod tests {
     use super::*;
     use glam::Vec3;
-    use std::collections::VecDeque;
     use std::time::{Duration, Instant};
 
-    use pliant_input::hid::ReportReader;
-
-    /// Plays reports (one per read), then reports the device gone.
-    struct Replay {
-        reports: VecDeque<Vec<u8>>,
-        gap: Duration,
-    }
-
-    impl ReportReader for Replay {
-        fn read_report(&mut self, buf: &mut [u8], _timeout_ms: i32) -> Result<usize, String> {
-            std::thread::sleep(self.gap);
-            let report = self.reports.pop_front().ok_or("device disconnected")?;
-            let n = report.len().min(buf.len());
-            buf[..n].copy_from_slice(&report[..n]);
-            Ok(n)
-        }
-    }
-
-    /// A DualShock 4 USB report (64 bytes, layout in the input crate's ds4 module): L2/R2
-    /// analog, gyro in LSB (1/16 °/s) about the pad's axes, gravity along the pad's +Y.
-    pub(crate) fn ds4_usb(l2: u8, r2: u8, gyro_lsb: [i16; 3]) -> Vec<u8> {
-        let mut r = vec![0_u8; 64];
-        r[0] = 0x01;
-        r[1..5].copy_from_slice(&[128; 4]);
-        r[5] = 0x08; // hat centred, no face button
-        r[8] = l2;
-        r[9] = r2;
-        for (axis, value) in gyro_lsb.iter().enumerate() {
-            r[13 + 2 * axis..15 + 2 * axis].copy_from_slice(&value.to_le_bytes());
-        }
-        r[21..23].copy_from_slice(&8192_i16.to_le_bytes()); // accel y = 1 g
-        r
-    }
+    use crate::runtime::source::replay::{Replay, ds4_usb, wait_until};
 
     /// A PS VR sensor report (64 bytes, two samples): raw gyro s\[0\] and accel s\[0\]
     /// (both → +Y after the decoder's remap), gravity on the accel.
@@ -190,14 +186,6 @@ mod tests {
     fn yaw(q: Quat) -> f32 {
         let forward = q * Vec3::Z;
         forward.x.atan2(forward.z)
-    }
-
-    fn wait_until(what: &str, mut done: impl FnMut() -> bool) {
-        let deadline = Instant::now() + Duration::from_secs(10);
-        while !done() {
-            assert!(Instant::now() < deadline, "timed out waiting for {what}");
-            std::thread::sleep(Duration::from_millis(5));
-        }
     }
 
     #[test]
@@ -327,7 +315,8 @@ mod tests {
             SourceClock::start(),
         )
         .err()
-        .expect("no such device");
+        .expect("no such device")
+        .to_string();
         assert!(
             err.contains("not connected") || err.contains("cannot list HID devices"),
             "{err}"
@@ -347,52 +336,5 @@ mod tests {
             "a replugged pad is found by its IDs"
         );
         assert!(find_device(&devices, "/dev/hidraw2", 0x054C, 0x0CE6).is_none());
-    }
-
-    #[test]
-    fn the_performer_takes_k_stiff_from_a_replayed_pad_trigger() {
-        use std::sync::Arc;
-
-        use crate::runtime::expressions::Expressions;
-        use crate::runtime::performer::Performer;
-        use crate::runtime::source::InputSource;
-        use pliant_sim::{Controller, SimConfig, World, WorldConfig};
-
-        let avatar = Arc::new(pliant_avatar::Avatar::builtin_default().expect("default avatar"));
-        let clock = SourceClock::start();
-        let replay = Replay {
-            reports: (0..20).map(|_| ds4_usb(0, 153, [0, 0, 0])).collect(),
-            gap: Duration::from_millis(1),
-        };
-        let device =
-            HidSource::spawn(replay, DeviceModel::DualShock4, "pad".into(), clock).expect("spawn");
-        let motion = HidMotion::new(device, &avatar.skeleton);
-        wait_until("the reports", || motion.report_count() == 20);
-        let setting = crate::settings::SourceSetting::Idle;
-        let mut performer = Performer::new(
-            0,
-            Arc::clone(&avatar),
-            0,
-            InputSource::Hid(Box::new(motion)),
-            setting,
-            Controller::Pliant,
-            SimConfig::default(),
-            true,
-            Expressions::new(false, 0.0, 1),
-        );
-        let mut world = World::new(WorldConfig::default());
-        performer
-            .add_bodies(&mut world, &[Vec3::ZERO], false)
-            .expect("bodies");
-        performer.drive(&mut world, clock.now());
-        // R2 = 153/255 = 0.6 → k_stiff = 1 + 8·0.6 = 5.8, in the performer and in the sim.
-        assert!(
-            (performer.k_stiff - 5.8).abs() < 1e-4,
-            "{}",
-            performer.k_stiff
-        );
-        let body = performer.bodies.first().expect("main body").id;
-        assert!((world.k_stiff(body).expect("k") - 5.8).abs() < 1e-4);
-        assert!(performer.source.describe().starts_with("HID pad (gamepad)"));
     }
 }
