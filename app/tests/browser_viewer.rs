@@ -133,7 +133,7 @@ fn viewer_page_throws_from_a_headless_browser() {
     let chromium = program("PLIANT_CHROMIUM", "/usr/bin/chromium");
     let chromedriver = program("PLIANT_CHROMEDRIVER", "/usr/bin/chromedriver");
     let available = chromium.is_some() && chromedriver.is_some();
-    if !pliant_avatar::test_support::require(
+    if !pliant_testkit::require(
         available,
         "viewer_page_throws_from_a_headless_browser",
         "chromium and chromedriver (apt-get install chromium chromium-driver)",

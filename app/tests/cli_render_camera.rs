@@ -8,7 +8,7 @@ use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
 use pliant_avatar::mannequin::{self, Variant};
-use pliant_avatar::test_support::require;
+use pliant_testkit::require;
 
 const KEY: image::Rgba<u8> = image::Rgba([0, 255, 0, 255]);
 

@@ -13,7 +13,7 @@ use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
 use desktop_support::{Reaper, Xvfb, have, wait_for_windows, window_size};
-use pliant_avatar::test_support::require;
+use pliant_testkit::require;
 
 /// The bound for both windows to appear.
 const WINDOWS_WITHIN: Duration = Duration::from_secs(20);

@@ -11,7 +11,7 @@ use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
 use desktop_support::{Reaper, Xvfb, have, tree, window_id};
-use pliant_avatar::test_support::require;
+use pliant_testkit::require;
 
 const TEST: &str = "desktop_xvfb";
 /// The chosen background: magenta, which nothing in the default avatar is.

@@ -286,7 +286,7 @@ fn a_settings_file_that_does_not_parse_is_kept_and_named_in_a_banner() {
 #[test]
 fn the_3d_view_draws_the_avatar_through_the_paint_callback() {
     let gpu = pliant_render::GpuContext::headless().is_ok();
-    if !pliant_avatar::test_support::require(
+    if !pliant_testkit::require(
         gpu,
         "the_3d_view_draws_the_avatar",
         "a GPU adapter (lavapipe counts)",

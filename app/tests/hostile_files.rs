@@ -8,7 +8,7 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
-use pliant_avatar::test_support::shared_file;
+use pliant_testkit::shared_file;
 use serde_json::{Value, json};
 
 const LIMIT: Duration = Duration::from_secs(10);
@@ -31,7 +31,7 @@ fn split_glb(bytes: &[u8]) -> (Value, Vec<u8>) {
 }
 
 fn pack_glb(json: &Value, bin: &[u8]) -> Vec<u8> {
-    pliant_avatar::test_support::glb_from_parts(json, bin)
+    pliant_testkit::glb_from_parts(json, bin)
 }
 
 /// A fresh temporary folder for one test.

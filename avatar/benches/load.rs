@@ -7,7 +7,8 @@
 )]
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use pliant_avatar::{Avatar, test_support::shared_file};
+use pliant_avatar::Avatar;
+use pliant_testkit::shared_file;
 
 fn load_cool_loops(c: &mut Criterion) {
     let Some(path) = shared_file(

@@ -76,4 +76,3 @@ pub use skeleton::{RigidTransform, Skeleton, SkeletonError};
 pub use spring_bone::{ColliderGroup, SpringChain, SpringCollider, SpringJoint};
 pub use summary::AvatarSummary;
 pub use warning::{LoadWarning, VrmPart};
-pub mod test_support;

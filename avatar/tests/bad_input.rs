@@ -3,11 +3,12 @@
 use proptest::prelude::*;
 use serde_json::{Value, json};
 
-use pliant_avatar::{Avatar, LoadError, test_support, test_support::shared_file};
+use pliant_avatar::{Avatar, LoadError};
+use pliant_testkit::shared_file;
 
 /// Packs JSON and a binary chunk into a GLB.
 fn glb(json: &Value, bin: &[u8]) -> Vec<u8> {
-    test_support::glb_from_parts(json, bin)
+    pliant_testkit::glb_from_parts(json, bin)
 }
 
 /// A minimal VRM 1.0: the 15 required bones in a T-pose and one triangle.

@@ -7,7 +7,7 @@
 use pliant_avatar::mannequin::{DEFAULT_VRM, generate_default_vrm};
 
 fn asset_path() -> std::path::PathBuf {
-    pliant_avatar::test_support::workspace_root().join("assets/default_avatar.vrm")
+    pliant_testkit::workspace_root().join("assets/default_avatar.vrm")
 }
 
 #[test]

@@ -1,7 +1,8 @@
 //! The normalized rig against the files' raw nodes: round trips, facing, posed world matrices.
 
 use glam::{Mat4, Quat, Vec3};
-use pliant_avatar::{Avatar, AvatarFormat, HumanoidBone as B, test_support::shared_file};
+use pliant_avatar::{Avatar, AvatarFormat, HumanoidBone as B};
+use pliant_testkit::shared_file;
 
 const SAMPLES: [&str; 4] = [
     "Cool_Loops_100AvatarsR2_vrm0.vrm",

@@ -1,7 +1,8 @@
 //! Every sample file in `../shared/models/` loads with the numbers its licence notes list, or
 //! is refused with a clear message.
 
-use pliant_avatar::{Avatar, AvatarFormat, HumanoidBone, LoadError, test_support::shared_file};
+use pliant_avatar::{Avatar, AvatarFormat, HumanoidBone, LoadError};
+use pliant_testkit::shared_file;
 
 fn load(test: &str, name: &str) -> Option<Avatar> {
     let path = shared_file(test, &format!("models/{name}"))?;
@@ -207,8 +208,8 @@ fn fox_is_refused_for_having_no_humanoid() {
 
 #[test]
 fn every_shared_model_is_covered() {
-    let Some(dir) = pliant_avatar::test_support::shared_dir() else {
-        pliant_avatar::test_support::require(false, "every_shared_model", "../shared");
+    let Some(dir) = pliant_testkit::shared_dir() else {
+        pliant_testkit::require(false, "every_shared_model", "../shared");
         return;
     };
     let mut files: Vec<String> = std::fs::read_dir(dir.join("models"))

@@ -46,8 +46,8 @@ fn hid(c: &mut Criterion) {
 
 fn bvh(c: &mut Criterion) {
     // Uses the shared CMU walk when present; benches never fail for a missing file.
-    let path = pliant_avatar::test_support::workspace_root()
-        .join("../shared/mocap/cmu_131_01_start_walk_stop.bvh");
+    let path =
+        pliant_testkit::workspace_root().join("../shared/mocap/cmu_131_01_start_walk_stop.bvh");
     let Ok(text) = std::fs::read_to_string(path) else {
         return;
     };

@@ -8,11 +8,12 @@ use std::process::Command;
 use std::time::{Duration, Instant};
 
 use glam::Vec3;
-use pliant_avatar::{HumanoidBone, mannequin, test_support::require};
+use pliant_avatar::{HumanoidBone, mannequin};
 use pliant_input::recording::frames::{FrameFileHeader, FrameRecorder, read_frames};
 use pliant_input::recording::packets::{read_packet_log, replay_into_state};
 use pliant_input::vmc::{VmcReceiver, VmcReceiverConfig, VmcState};
 use pliant_input::{Liveness, TrackingSource};
+use pliant_testkit::require;
 
 const FRAMES: usize = 30;
 const GARBAGE: usize = 1000;

@@ -173,8 +173,7 @@ fn default_avatar_upper_and_face_framings() {
 #[test]
 fn skinned_vrm_hands_are_where_the_skeleton_says() {
     let test = "skinned_vrm_hands_are_where_the_skeleton_says";
-    let Some(path) =
-        pliant_avatar::test_support::shared_file(test, "models/Cool_Loops_100AvatarsR2_vrm0.vrm")
+    let Some(path) = pliant_testkit::shared_file(test, "models/Cool_Loops_100AvatarsR2_vrm0.vrm")
     else {
         return;
     };

@@ -3,16 +3,15 @@
 //! sample model: no failures — tracking on the live path at 60 and 90 Hz, the head back
 //! within 2 cm 1.5 s after every hit, no resets, nothing non-finite.
 
-use pliant_avatar::test_support;
 use pliant_eval::matrix;
 
 fn run_matrix(pgs: usize) -> matrix::MatrixReport {
     let mut avatars = matrix::mannequin_family().expect("mannequin family");
-    let models = test_support::shared_dir()
+    let models = pliant_testkit::shared_dir()
         .map(|d| d.join("models"))
         .filter(|d| d.is_dir());
     // Without the sample models the mannequins still run.
-    if test_support::require(models.is_some(), "eval_matrix", "../shared/models")
+    if pliant_testkit::require(models.is_some(), "eval_matrix", "../shared/models")
         && let Some(models) = models
     {
         let (found, skipped) = matrix::from_folder(&models).expect("models folder");

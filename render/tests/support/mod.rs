@@ -4,9 +4,9 @@
 pub mod golden;
 
 use pliant_avatar::Avatar;
-use pliant_avatar::test_support::require;
 use pliant_render::RenderError;
 use pliant_render::offscreen::OffscreenRenderer;
+use pliant_testkit::require;
 
 /// A headless renderer, or `None` (test skipped) when the machine has no adapter; with
 /// `PLIANT_REQUIRE_ALL=1` a missing adapter fails the test instead.

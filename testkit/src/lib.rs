@@ -1,5 +1,6 @@
 //! Helpers for tests across the workspace that need resources a machine may lack: the
-//! `../shared` folder of test files, a GPU adapter, an X display.
+//! `../shared` folder of test files (models, motion capture) beside the checkout, a GPU
+//! adapter, an X display. Used only as a dev-dependency: no library links it.
 //!
 //! Such a test calls [`require`]; when the resource is absent it prints a `SKIPPED:` line and
 //! returns `false` so the test can return early, unless the environment variable
