@@ -6,6 +6,7 @@ pub mod names;
 pub mod parse;
 pub mod player;
 pub mod retarget;
+mod tokens;
 
 pub use error::{BvhError, BvhErrorKind};
 pub use names::NamingScheme;
