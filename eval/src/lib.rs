@@ -28,6 +28,7 @@ mod input;
 pub mod matrix;
 mod method;
 mod plot;
+pub mod probe;
 pub mod scenes;
 pub mod tracking;
 mod warmup;

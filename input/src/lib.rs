@@ -3,9 +3,9 @@
 //! full-body pose, analog triggers, buttons, blendshapes) in our world convention, the
 //! trigger → k_stiff mapping, and the sources: the VMC protocol receiver and sender
 //! ([`vmc`]), HID devices through hidapi with pure report decoders ([`hid`]), BVH files with
-//! retargeting and playback ([`bvh`]), and our own recordings ([`recording`]); plus the
-//! library side of `pliant probe` ([`probe`]). Depends only on `pliant-avatar`; must never
-//! depend on the IK, sim, render or app crates (a scripted IK motion becomes a source by the
+//! retargeting and playback ([`bvh`]), and our own recordings ([`recording`]) (`pliant
+//! probe` reports on them from `pliant-eval`). Depends only on `pliant-avatar`; must never
+//! depend on the IK, sim, render, eval or app crates (a scripted IK motion becomes a source by the
 //! app implementing [`TrackingSource`]).
 //!
 //! # World convention
@@ -25,7 +25,6 @@
 pub mod bvh;
 pub mod frame;
 pub mod hid;
-pub mod probe;
 pub mod recording;
 pub mod stiffness;
 pub mod vmc;

@@ -48,12 +48,12 @@ pub fn run(args: &ProbeArgs) -> Result<(), CliError> {
             seconds,
             json,
         } => {
-            let report = pliant_input::probe::vmc(*port, *seconds).map_err(CliError::unusable)?;
+            let report = pliant_eval::probe::vmc(*port, *seconds).map_err(CliError::unusable)?;
             print_report(&report, *json)
         }
         ProbeSource::Bvh { file, scale, json } => {
             // The error names the file already.
-            let report = pliant_input::probe::bvh(file, *scale).map_err(CliError::unusable)?;
+            let report = pliant_eval::probe::bvh(file, *scale).map_err(CliError::unusable)?;
             print_report(&report, *json)
         }
     }

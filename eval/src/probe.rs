@@ -8,8 +8,8 @@ use std::time::{Duration, Instant};
 
 use pliant_avatar::{RigidTransform, mannequin};
 
-use crate::bvh::{Bvh, BvhError, RetargetError, RetargetOptions, retarget};
-use crate::vmc::{VmcError, VmcReceiver, VmcReceiverConfig};
+use pliant_input::bvh::{Bvh, BvhError, RetargetError, RetargetOptions, retarget};
+use pliant_input::vmc::{VmcError, VmcReceiver, VmcReceiverConfig};
 
 /// A pose as the probe prints it: `{"p":[x,y,z],"q":[x,y,z,w]}` in our world.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
