@@ -165,7 +165,7 @@ impl HitFeedback {
                     };
                     if let Err(e) = sounds.play_hit(&item, file, hit.impulse, pan) {
                         tracing::warn!("{e}");
-                        messages.push(e);
+                        messages.push(e.to_string());
                     }
                 }
             }

@@ -44,38 +44,38 @@ pub(crate) fn router(desk: Arc<Desk>) -> Router {
         .route("/ws", get(ws::upgrade))
         .fallback(not_found)
         .method_not_allowed_fallback(method_not_allowed)
-        .layer(middleware::from_fn_with_state(Arc::clone(&desk), guard))
+        .layer(middleware::from_fn_with_state(
+            (Arc::clone(&desk), Origins::Configured),
+            guard,
+        ))
         .layer(DefaultBodyLimit::max(limit))
         .with_state(desk)
 }
 
-/// Checks the token (when one is set) and charges the client's request budget before any
-/// handler runs, WebSocket upgrades included.
-pub(crate) async fn guard(
-    State(desk): State<Arc<Desk>>,
-    ConnectInfo(peer): ConnectInfo<SocketAddr>,
-    request: Request,
-    next: Next,
-) -> Response {
-    let checks = check_host(&desk, request.headers())
-        .and_then(|()| check_origin(&desk, request.headers()))
-        .and_then(|()| authorize(&desk, request.headers(), request.uri()))
-        .and_then(|()| desk.charge_request(peer.ip()));
-    match checks {
-        Ok(()) => next.run(request).await,
-        Err(refusal) => refusal.into_response(),
-    }
+/// Which pages the guard lets in by their `Origin` header.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum Origins {
+    /// Only the origins the configuration allows (the HTTP and WebSocket API).
+    Configured,
+    /// Any origin (the T.I.T.S. server: browser overlays written for T.I.T.S. connect from
+    /// their own pages, and its own origin check runs after this guard).
+    Any,
 }
 
-/// The T.I.T.S. server's guard: like [`guard`] but any `Origin` may connect (browser
-/// overlays written for T.I.T.S. connect from their own pages).
-pub(crate) async fn tits_guard(
-    State(desk): State<Arc<Desk>>,
+/// Checks the host, the origin (as `origins` says), the token (when one is set) and
+/// charges the client's request budget before any handler runs, WebSocket upgrades
+/// included.
+pub(crate) async fn guard(
+    State((desk, origins)): State<(Arc<Desk>, Origins)>,
     ConnectInfo(peer): ConnectInfo<SocketAddr>,
     request: Request,
     next: Next,
 ) -> Response {
     let checks = check_host(&desk, request.headers())
+        .and_then(|()| match origins {
+            Origins::Configured => check_origin(&desk, request.headers()),
+            Origins::Any => Ok(()),
+        })
         .and_then(|()| authorize(&desk, request.headers(), request.uri()))
         .and_then(|()| desk.charge_request(peer.ip()));
     match checks {

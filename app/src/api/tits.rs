@@ -48,8 +48,8 @@ pub(crate) fn router(desk: Arc<Desk>) -> Router {
         .route("/events", get(events_upgrade))
         .fallback(http::not_found)
         .layer(middleware::from_fn_with_state(
-            Arc::clone(&desk),
-            http::tits_guard,
+            (Arc::clone(&desk), http::Origins::Any),
+            http::guard,
         ))
         .layer(middleware::from_fn_with_state(
             Arc::clone(&desk),

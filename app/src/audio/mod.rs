@@ -12,7 +12,7 @@ use std::path::{Path, PathBuf};
 use std::sync::{Arc, Mutex};
 
 pub use mixer::{Mixer, Sound, gain_for_impulse};
-pub use output::AudioOut;
+pub use output::{AudioOut, AudioOutError};
 
 use crate::api::GiftItem;
 use crate::sync::MutexExt as _;
@@ -24,6 +24,16 @@ pub struct HitSounds {
     mixer: Arc<Mutex<Mixer>>,
     /// Sounds by item id and the file they came from (`None`: built in).
     cache: HashMap<String, (Option<PathBuf>, Sound)>,
+}
+
+/// A user's hit sound that did not load; the built-in one plays instead.
+#[derive(Debug, thiserror::Error)]
+#[error("hit sound for {item}: {source}; using the built-in one")]
+pub struct SoundFallback {
+    /// The item's id.
+    pub item: String,
+    /// Why the file did not load.
+    pub source: sounds::SoundError,
 }
 
 impl HitSounds {
@@ -87,7 +97,7 @@ impl HitSounds {
         file: Option<&Path>,
         impulse: f32,
         pan: f32,
-    ) -> Result<(), String> {
+    ) -> Result<(), SoundFallback> {
         let gain = gain_for_impulse(impulse);
         if gain <= 0.0 {
             return Ok(());
@@ -101,11 +111,11 @@ impl HitSounds {
             let rate = self.lock().rate_hz();
             let sound = match file.map(|f| sounds::load(f, rate)) {
                 Some(Ok(sound)) => sound,
-                Some(Err(e)) => {
-                    error = Some(format!(
-                        "hit sound for {}: {e}; using the built-in one",
-                        item.id
-                    ));
+                Some(Err(source)) => {
+                    error = Some(SoundFallback {
+                        item: item.id.clone(),
+                        source,
+                    });
                     sounds::builtin(item.shape, rate)
                 }
                 None => sounds::builtin(item.shape, rate),
@@ -154,7 +164,7 @@ mod tests {
         let mut sounds = HitSounds::silent(1.0);
         let missing = Path::new("/nonexistent/boing.ogg");
         let first = sounds.play_hit(&item, Some(missing), 2.0, 0.0);
-        assert!(first.is_err_and(|e| e.contains("boing.ogg")));
+        assert!(first.is_err_and(|e| e.to_string().contains("boing.ogg")));
         assert!(
             sounds.play_hit(&item, Some(missing), 2.0, 0.0).is_ok(),
             "said once"

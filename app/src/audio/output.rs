@@ -9,6 +9,29 @@ use cpal::traits::{DeviceTrait as _, HostTrait as _, StreamTrait as _};
 use super::mixer::Mixer;
 use crate::sync::MutexExt as _;
 
+/// Why there is no sound output.
+#[derive(Debug, thiserror::Error)]
+pub enum AudioOutError {
+    /// No sound card and no sound server.
+    #[error("no audio output device (no sound card, no sound server)")]
+    NoSoundSystem,
+    /// The host has no default output device.
+    #[error("no audio output device")]
+    NoDevice,
+    /// The device offers no output format.
+    #[error("the audio device offers no output format: {0}")]
+    NoFormat(cpal::Error),
+    /// The device's sample format is not one we mix to.
+    #[error("audio sample format {0:?} is not supported")]
+    SampleFormat(cpal::SampleFormat),
+    /// The stream could not be built.
+    #[error("cannot open the audio stream: {0}")]
+    Open(cpal::Error),
+    /// The stream could not be started.
+    #[error("cannot start the audio stream: {0}")]
+    Start(cpal::Error),
+}
+
 /// A playing output stream (dropping it stops the sound).
 pub struct AudioOut {
     _stream: cpal::Stream,
@@ -42,20 +65,20 @@ impl AudioOut {
     /// Opens the default output device. `mixer` is made at the device's rate by `make`.
     pub fn open(
         make: impl FnOnce(u32) -> Arc<Mutex<Mixer>>,
-    ) -> Result<(AudioOut, Arc<Mutex<Mixer>>), String> {
+    ) -> Result<(AudioOut, Arc<Mutex<Mixer>>), AudioOutError> {
         #[cfg(target_os = "linux")]
         if !linux_may_have_sound() {
             // Opening ALSA's default device here would only make libasound print its own
             // errors to stderr; say it once, ourselves.
-            return Err("no audio output device (no sound card, no sound server)".into());
+            return Err(AudioOutError::NoSoundSystem);
         }
         let host = cpal::default_host();
         let device = host
             .default_output_device()
-            .ok_or_else(|| "no audio output device".to_owned())?;
+            .ok_or(AudioOutError::NoDevice)?;
         let supported = device
             .default_output_config()
-            .map_err(|e| format!("the audio device offers no output format: {e}"))?;
+            .map_err(AudioOutError::NoFormat)?;
         let config: cpal::StreamConfig = supported.config();
         let rate_hz = config.sample_rate;
         let channels = usize::from(config.channels);
@@ -86,12 +109,10 @@ impl AudioOut {
                     None,
                 )
             }
-            other => return Err(format!("audio sample format {other:?} is not supported")),
+            other => return Err(AudioOutError::SampleFormat(other)),
         }
-        .map_err(|e| format!("cannot open the audio stream: {e}"))?;
-        stream
-            .play()
-            .map_err(|e| format!("cannot start the audio stream: {e}"))?;
+        .map_err(AudioOutError::Open)?;
+        stream.play().map_err(AudioOutError::Start)?;
         Ok((
             AudioOut {
                 _stream: stream,
