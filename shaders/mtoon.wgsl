@@ -30,10 +30,10 @@ fn fs_main(in: SurfaceVarying, @builtin(front_facing) front_facing: bool) -> @lo
         n = -n;
     }
     let normal_sample = textureSample(normal_texture, material_sampler, uv).xyz * 2.0 - vec3<f32>(1.0);
-    if material.uv_animation.w > 0.5 {
+    if material.has_normal_texture != 0u {
         let t = safe_normalize(in.world_tangent.xyz - n * dot(n, in.world_tangent.xyz), vec3<f32>(1.0, 0.0, 0.0));
         let b = cross(n, t) * select(-1.0, 1.0, in.world_tangent.w >= 0.0);
-        let scaled = vec3<f32>(normal_sample.xy * material.rim_params.w, normal_sample.z);
+        let scaled = vec3<f32>(normal_sample.xy * material.normal_scale, normal_sample.z);
         n = safe_normalize(t * scaled.x + b * scaled.y + n * scaled.z, n);
     }
     let view_dir = safe_normalize(frame.camera_position.xyz - in.world_position, vec3<f32>(0.0, 0.0, 1.0));
@@ -44,16 +44,7 @@ fn fs_main(in: SurfaceVarying, @builtin(front_facing) front_facing: bool) -> @lo
     input.view_dir = view_dir;
     let shaded = mtoon_shade(input);
 
-    let alpha_mode = u32(material.modes.z + 0.5);
-    var alpha = shaded.alpha;
-    if alpha_mode == 0u {
-        alpha = 1.0;
-    } else if alpha_mode == 1u {
-        if alpha < material.rim_params.z {
-            discard;
-        }
-        alpha = 1.0;
-    }
+    let alpha = alpha_by_mode(shaded.alpha);
     // The scene target holds premultiplied linear colour.
     return vec4<f32>(shaded.color * alpha, alpha);
 }

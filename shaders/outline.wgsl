@@ -14,15 +14,14 @@ fn vs_main(v: VertexInput) -> OutlineVarying {
     let skinned = skin_vertex(v);
     let uv = animated_uv(v.uv);
     let width_scale = textureSampleLevel(outline_width_texture, material_sampler, uv, 0.0).g;
-    let width = material.modes.x * width_scale;
-    let mode = u32(material.modes.y + 0.5);
+    let width = material.outline_width * width_scale;
     var world = skinned.position;
     var out: OutlineVarying;
-    if mode == 1u {
+    if material.outline_mode == OUTLINE_WORLD {
         // World coordinates: the width is in metres.
         world = world + skinned.normal * width;
         out.clip_position = frame.clip_from_world * vec4<f32>(world, 1.0);
-    } else if mode == 2u {
+    } else if material.outline_mode == OUTLINE_SCREEN {
         // Screen coordinates: the width is a fraction of the screen height, so the offset grows
         // with the distance to the camera (clip w) and shrinks with the focal length.
         let clip = frame.clip_from_world * vec4<f32>(world, 1.0);
@@ -52,16 +51,7 @@ fn fs_main(in: OutlineVarying) -> @location(0) vec4<f32> {
     input.normal = n;
     input.view_dir = view_dir;
     let lit = mtoon_shade(input);
-    let color = material.outline_color.rgb * mix(vec3<f32>(1.0), lit.color, material.outline_color.w);
-    let alpha_mode = u32(material.modes.z + 0.5);
-    var alpha = lit.alpha;
-    if alpha_mode == 0u {
-        alpha = 1.0;
-    } else if alpha_mode == 1u {
-        if alpha < material.rim_params.z {
-            discard;
-        }
-        alpha = 1.0;
-    }
+    let color = material.outline_color * mix(vec3<f32>(1.0), lit.color, material.outline_lighting_mix);
+    let alpha = alpha_by_mode(lit.alpha);
     return vec4<f32>(color * alpha, alpha);
 }

@@ -4,29 +4,52 @@
 
 struct Material {
     base_color: vec4<f32>,
-    // rgb: shadeColorFactor (linear).
+    // rgb: shadeColorFactor (linear); a unused.
     shade_color: vec4<f32>,
-    // rgb: emissiveFactor * emissive strength.
+    // rgb: emissiveFactor * emissive strength; a unused.
     emissive: vec4<f32>,
-    // rgb: matcapFactor.
+    // rgb: matcapFactor; a unused.
     matcap_factor: vec4<f32>,
-    // rgb: parametricRimColorFactor; w: rimLightingMixFactor.
-    rim_color: vec4<f32>,
-    // rgb: outlineColorFactor; w: outlineLightingMixFactor.
-    outline_color: vec4<f32>,
+    // parametricRimColorFactor.
+    rim_color: vec3<f32>,
+    rim_lighting_mix: f32,
+    // outlineColorFactor.
+    outline_color: vec3<f32>,
+    outline_lighting_mix: f32,
     // KHR_texture_transform as a 2x3 matrix: uv' = (row0.xy . uv + row0.z, row1.xy . uv + row1.z).
     uv_row0: vec4<f32>,
     uv_row1: vec4<f32>,
-    // x: shadingShiftFactor, y: shadingToonyFactor, z: giEqualizationFactor, w: shadingShiftTexture.scale.
-    shading: vec4<f32>,
-    // x: parametricRimFresnelPowerFactor, y: parametricRimLiftFactor, z: alphaCutoff, w: normal scale.
-    rim_params: vec4<f32>,
-    // x: outline width, y: outline mode (0 none, 1 world, 2 screen), z: alpha mode (0 opaque,
-    // 1 mask, 2 blend), w: 1 = unlit (KHR_materials_unlit fallback).
-    modes: vec4<f32>,
-    // x, y: UV scroll speed (UV/s); z: UV rotation speed (rad/s); w: 1 = has normal texture.
-    uv_animation: vec4<f32>,
+    shading_shift: f32,
+    shading_toony: f32,
+    gi_equalization: f32,
+    shading_shift_texture_scale: f32,
+    rim_fresnel_power: f32,
+    rim_lift: f32,
+    alpha_cutoff: f32,
+    normal_scale: f32,
+    // Metres or a fraction of the screen height, by outline_mode.
+    outline_width: f32,
+    // OUTLINE_NONE, OUTLINE_WORLD or OUTLINE_SCREEN.
+    outline_mode: u32,
+    // ALPHA_OPAQUE, ALPHA_MASK or ALPHA_BLEND.
+    alpha_mode: u32,
+    // 1: KHR_materials_unlit fallback (base colour only).
+    unlit: u32,
+    // UV scroll speed (UV/s).
+    uv_scroll: vec2<f32>,
+    // UV rotation speed (rad/s).
+    uv_rotation_speed: f32,
+    // 1: the normal texture is used.
+    has_normal_texture: u32,
 };
+
+const OUTLINE_NONE: u32 = 0u;
+const OUTLINE_WORLD: u32 = 1u;
+const OUTLINE_SCREEN: u32 = 2u;
+
+const ALPHA_OPAQUE: u32 = 0u;
+const ALPHA_MASK: u32 = 1u;
+const ALPHA_BLEND: u32 = 2u;
 
 // Storage, not uniform: the shaders branch on it (render/src/pipeline.rs, branch_params_entry).
 @group(2) @binding(0) var<storage, read> material: Material;
@@ -54,8 +77,8 @@ fn texture_transform(uv: vec2<f32>) -> vec2<f32> {
 fn animated_uv(uv: vec2<f32>) -> vec2<f32> {
     let time = frame.camera_position.w;
     let mask = textureSampleLevel(uv_animation_mask_texture, material_sampler, texture_transform(uv), 0.0).b;
-    let scroll = material.uv_animation.xy * time * mask;
-    let angle = material.uv_animation.z * time * mask;
+    let scroll = material.uv_scroll * time * mask;
+    let angle = material.uv_rotation_speed * time * mask;
     let c = cos(angle);
     let s = sin(angle);
     let centred = uv + scroll - vec2<f32>(0.5);
@@ -90,7 +113,7 @@ fn mtoon_shade(input: MtoonInput) -> MtoonOutput {
     let base = material.base_color * base_sample;
     var out: MtoonOutput;
     out.alpha = base.a;
-    if material.modes.w > 0.5 {
+    if material.unlit != 0u {
         out.color = base.rgb;
         return out;
     }
@@ -98,14 +121,14 @@ fn mtoon_shade(input: MtoonInput) -> MtoonOutput {
     let v = input.view_dir;
     let l = frame.light_direction.xyz;
 
-    var shading = dot(n, l) + material.shading.x
-        + textureSample(shading_shift_texture, material_sampler, uv).r * material.shading.w;
-    shading = linearstep(-1.0 + material.shading.y, 1.0 - material.shading.y, shading);
+    var shading = dot(n, l) + material.shading_shift
+        + textureSample(shading_shift_texture, material_sampler, uv).r * material.shading_shift_texture_scale;
+    shading = linearstep(-1.0 + material.shading_toony, 1.0 - material.shading_toony, shading);
     let shade = material.shade_color.rgb * textureSample(shade_multiply_texture, material_sampler, uv).rgb;
     var color = mix(shade, base.rgb, shading) * frame.light_color.rgb;
 
     let equalized = (raw_gi(vec3<f32>(0.0, 1.0, 0.0)) + raw_gi(vec3<f32>(0.0, -1.0, 0.0))) * 0.5;
-    let gi = mix(raw_gi(n), equalized, material.shading.z);
+    let gi = mix(raw_gi(n), equalized, material.gi_equalization);
     color = color + gi * base.rgb;
 
     // Rim: matcap from a view-space basis plus a parametric fresnel term.
@@ -114,16 +137,31 @@ fn mtoon_shade(input: MtoonInput) -> MtoonOutput {
     let matcap_uv = vec2<f32>(dot(x_axis, n), -dot(y_axis, n)) * 0.495 + vec2<f32>(0.5);
     let matcap = material.matcap_factor.rgb * textureSample(matcap_texture, material_sampler, matcap_uv).rgb;
     let fresnel = pow(
-        clamp(1.0 - dot(n, v) + material.rim_params.y, 0.0, 1.0),
-        max(material.rim_params.x, 1e-5),
+        clamp(1.0 - dot(n, v) + material.rim_lift, 0.0, 1.0),
+        max(material.rim_fresnel_power, 1e-5),
     );
-    var rim = matcap + material.rim_color.rgb * fresnel;
+    var rim = matcap + material.rim_color * fresnel;
     rim = rim * textureSample(rim_multiply_texture, material_sampler, uv).rgb;
     let lighting = frame.light_color.rgb * shading + gi;
-    rim = rim * mix(vec3<f32>(1.0), lighting, material.rim_color.w);
+    rim = rim * mix(vec3<f32>(1.0), lighting, material.rim_lighting_mix);
     color = color + rim;
 
     color = color + material.emissive.rgb * textureSample(emissive_texture, material_sampler, uv).rgb;
     out.color = color;
     return out;
+}
+
+// The fragment's alpha under the material's alpha mode: OPAQUE draws it solid, MASK discards
+// it below the cutoff and draws the rest solid, BLEND keeps it. Fragment stage only.
+fn alpha_by_mode(alpha: f32) -> f32 {
+    if material.alpha_mode == ALPHA_OPAQUE {
+        return 1.0;
+    }
+    if material.alpha_mode == ALPHA_MASK {
+        if alpha < material.alpha_cutoff {
+            discard;
+        }
+        return 1.0;
+    }
+    return alpha;
 }

@@ -31,22 +31,45 @@ impl AlphaClass {
     }
 }
 
-/// The uniform block of one material.
+/// The uniform block of one material, field for field the `Material` struct of
+/// shaders/common/mtoon_material.wgsl (WGSL storage layout: each `[f32; 3]` followed by one
+/// scalar fills a 16-byte `vec3` slot, every group of four scalars fills another).
 #[repr(C)]
 #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
 pub struct MaterialUniforms {
     base_color: [f32; 4],
+    /// rgb: shade colour; a unused.
     shade_color: [f32; 4],
+    /// rgb: emissive colour; a unused.
     emissive: [f32; 4],
+    /// rgb: matcap factor; a unused.
     matcap_factor: [f32; 4],
-    rim_color: [f32; 4],
-    outline_color: [f32; 4],
+    rim_color: [f32; 3],
+    rim_lighting_mix: f32,
+    outline_color: [f32; 3],
+    outline_lighting_mix: f32,
+    /// KHR_texture_transform as two rows of a 2×3 matrix (w unused).
     uv_row0: [f32; 4],
     uv_row1: [f32; 4],
-    shading: [f32; 4],
-    rim_params: [f32; 4],
-    modes: [f32; 4],
-    uv_animation: [f32; 4],
+    shading_shift: f32,
+    shading_toony: f32,
+    gi_equalization: f32,
+    shading_shift_texture_scale: f32,
+    rim_fresnel_power: f32,
+    rim_lift: f32,
+    alpha_cutoff: f32,
+    normal_scale: f32,
+    outline_width: f32,
+    /// 0 none, 1 world coordinates, 2 screen coordinates (`OUTLINE_*` in the shader).
+    outline_mode: u32,
+    /// 0 opaque, 1 mask, 2 blend (`ALPHA_*` in the shader).
+    alpha_mode: u32,
+    /// 1: unlit fallback.
+    unlit: u32,
+    uv_scroll: [f32; 2],
+    uv_rotation_speed: f32,
+    /// 1: the normal texture is used.
+    has_normal_texture: u32,
 }
 
 /// Everything the renderer needs from a material besides its textures.
@@ -209,44 +232,35 @@ impl MtoonParams {
             shade_color: v4(self.shade_color, 1.0),
             emissive: v4(self.emissive, 1.0),
             matcap_factor: v4(self.matcap_factor, 1.0),
-            rim_color: v4(self.rim_color, self.rim_lighting_mix),
-            outline_color: v4(self.outline_color, self.outline_lighting_mix),
+            rim_color: self.rim_color.to_array(),
+            rim_lighting_mix: self.rim_lighting_mix,
+            outline_color: self.outline_color.to_array(),
+            outline_lighting_mix: self.outline_lighting_mix,
             uv_row0: row0,
             uv_row1: row1,
-            shading: [
-                self.shading_shift,
-                self.shading_toony,
-                self.gi_equalization,
-                self.shading_shift_texture_scale,
-            ],
-            rim_params: [
-                self.rim_fresnel_power,
-                self.rim_lift,
-                self.alpha_cutoff,
-                self.normal_scale.unwrap_or(1.0),
-            ],
-            modes: [
-                self.outline_width,
-                match self.outline_mode {
-                    OutlineWidthMode::None => 0.0,
-                    OutlineWidthMode::WorldCoordinates => 1.0,
-                    OutlineWidthMode::ScreenCoordinates => 2.0,
-                },
-                match self.alpha_mode {
-                    AlphaMode::Opaque => 0.0,
-                    AlphaMode::Mask => 1.0,
-                    AlphaMode::Blend => 2.0,
-                },
-                if self.unlit { 1.0 } else { 0.0 },
-            ],
-            uv_animation: v4(
-                self.uv_animation,
-                if self.normal_scale.is_some() {
-                    1.0
-                } else {
-                    0.0
-                },
-            ),
+            shading_shift: self.shading_shift,
+            shading_toony: self.shading_toony,
+            gi_equalization: self.gi_equalization,
+            shading_shift_texture_scale: self.shading_shift_texture_scale,
+            rim_fresnel_power: self.rim_fresnel_power,
+            rim_lift: self.rim_lift,
+            alpha_cutoff: self.alpha_cutoff,
+            normal_scale: self.normal_scale.unwrap_or(1.0),
+            outline_width: self.outline_width,
+            outline_mode: match self.outline_mode {
+                OutlineWidthMode::None => 0,
+                OutlineWidthMode::WorldCoordinates => 1,
+                OutlineWidthMode::ScreenCoordinates => 2,
+            },
+            alpha_mode: match self.alpha_mode {
+                AlphaMode::Opaque => 0,
+                AlphaMode::Mask => 1,
+                AlphaMode::Blend => 2,
+            },
+            unlit: u32::from(self.unlit),
+            uv_scroll: self.uv_animation.truncate().to_array(),
+            uv_rotation_speed: self.uv_animation.z,
+            has_normal_texture: u32::from(self.normal_scale.is_some()),
         }
     }
 }
@@ -287,6 +301,66 @@ mod tests {
         let (s, c) = t.rotation.sin_cos();
         let rotated = Vec2::new(c * scaled.x + s * scaled.y, -s * scaled.x + c * scaled.y);
         assert!((out - (rotated + t.offset)).length() < 1e-6);
+    }
+
+    /// The Rust block and the shader's `Material` agree field for field: names, offsets, size.
+    #[test]
+    fn uniforms_match_the_shader_struct() {
+        use std::mem::offset_of;
+        use wgpu::naga;
+        macro_rules! offsets {
+            ($($field:ident),* $(,)?) => {
+                vec![$((stringify!($field), offset_of!(MaterialUniforms, $field) as u32)),*]
+            };
+        }
+        let rust = offsets![
+            base_color,
+            shade_color,
+            emissive,
+            matcap_factor,
+            rim_color,
+            rim_lighting_mix,
+            outline_color,
+            outline_lighting_mix,
+            uv_row0,
+            uv_row1,
+            shading_shift,
+            shading_toony,
+            gi_equalization,
+            shading_shift_texture_scale,
+            rim_fresnel_power,
+            rim_lift,
+            alpha_cutoff,
+            normal_scale,
+            outline_width,
+            outline_mode,
+            alpha_mode,
+            unlit,
+            uv_scroll,
+            uv_rotation_speed,
+            has_normal_texture,
+        ];
+        let source = crate::shader::ShaderKind::Mtoon.source();
+        let module = naga::front::wgsl::parse_str(&source).expect("the MToon shader parses");
+        let (members, span) = module
+            .types
+            .iter()
+            .find_map(|(_, ty)| match &ty.inner {
+                naga::TypeInner::Struct { members, span }
+                    if ty.name.as_deref() == Some("Material") =>
+                {
+                    Some((members.clone(), *span))
+                }
+                _ => None,
+            })
+            .expect("the shader declares Material");
+        let shader: Vec<(String, u32)> = members
+            .iter()
+            .map(|m| (m.name.clone().unwrap_or_default(), m.offset))
+            .collect();
+        let rust: Vec<(String, u32)> = rust.into_iter().map(|(n, o)| (n.to_string(), o)).collect();
+        assert_eq!(shader, rust);
+        assert_eq!(span as usize, std::mem::size_of::<MaterialUniforms>());
     }
 
     #[test]
