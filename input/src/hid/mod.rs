@@ -64,6 +64,17 @@ impl HidDecodeError {
     }
 }
 
+/// Why a report could not be read from or written to an open device.
+#[derive(Debug, thiserror::Error)]
+pub enum ReportIoError {
+    /// hidapi failed: the device is gone or refused the report.
+    #[error(transparent)]
+    Api(#[from] hidapi::HidError),
+    /// The device went away (a replayed device that ran out of reports).
+    #[error("device disconnected")]
+    Disconnected,
+}
+
 /// Errors of the hidapi layer (enumeration, opening).
 #[derive(Debug, thiserror::Error)]
 pub enum HidError {

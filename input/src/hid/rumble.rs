@@ -19,6 +19,7 @@
 //! Only the motor fields are marked valid, so the light bar and LEDs keep whatever the
 //! system set.
 
+use super::ReportIoError;
 use super::gamepad::crc32;
 
 /// The pad kinds with motors, and how they are connected.
@@ -125,12 +126,13 @@ pub fn rumble_report(pad: RumblePad, motors: Motors, sequence: u8) -> Vec<u8> {
 /// Where output reports go: a hidapi device, or a fake one in tests.
 pub trait ReportWriter: Send {
     /// Writes one output report (its first byte is the report ID).
-    fn write_report(&mut self, report: &[u8]) -> Result<(), String>;
+    fn write_report(&mut self, report: &[u8]) -> Result<(), ReportIoError>;
 }
 
 impl ReportWriter for hidapi::HidDevice {
-    fn write_report(&mut self, report: &[u8]) -> Result<(), String> {
-        self.write(report).map(|_| ()).map_err(|e| e.to_string())
+    fn write_report(&mut self, report: &[u8]) -> Result<(), ReportIoError> {
+        self.write(report)?;
+        Ok(())
     }
 }
 
@@ -192,7 +194,7 @@ impl<W: ReportWriter> Rumble<W> {
     }
 
     /// Sets the motors at time `now_s` (seconds, any clock); writes only what changed.
-    pub fn set(&mut self, motors: Motors, now_s: f64) -> Result<(), String> {
+    pub fn set(&mut self, motors: Motors, now_s: f64) -> Result<(), ReportIoError> {
         let due = match self.sent {
             None => true,
             Some((last, at)) => {
@@ -234,7 +236,7 @@ mod tests {
     struct FakeDevice(Vec<Vec<u8>>);
 
     impl ReportWriter for &mut FakeDevice {
-        fn write_report(&mut self, report: &[u8]) -> Result<(), String> {
+        fn write_report(&mut self, report: &[u8]) -> Result<(), ReportIoError> {
             self.0.push(report.to_vec());
             Ok(())
         }

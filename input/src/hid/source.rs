@@ -11,9 +11,9 @@ use std::sync::{Mutex, MutexGuard};
 
 use glam::Quat;
 
-use super::HidError;
 use super::enumerate::{DeviceModel, HidDeviceInfo};
 use super::track::HidTrack;
+use super::{HidError, ReportIoError};
 use crate::frame::{LOST_AFTER_S, Liveness, SourceClock, TrackingFrame, TrackingSource};
 use crate::worker::{PollThread, lock_recovering};
 
@@ -27,13 +27,12 @@ const MAX_REPORT: usize = 128;
 pub trait ReportReader: Send + 'static {
     /// Reads one input report into `buf`, waiting up to `timeout_ms`. `Ok(0)` = nothing
     /// arrived; `Err` = the device is gone or failed.
-    fn read_report(&mut self, buf: &mut [u8], timeout_ms: i32) -> Result<usize, String>;
+    fn read_report(&mut self, buf: &mut [u8], timeout_ms: i32) -> Result<usize, ReportIoError>;
 }
 
 impl ReportReader for hidapi::HidDevice {
-    fn read_report(&mut self, buf: &mut [u8], timeout_ms: i32) -> Result<usize, String> {
-        self.read_timeout(buf, timeout_ms)
-            .map_err(|e| e.to_string())
+    fn read_report(&mut self, buf: &mut [u8], timeout_ms: i32) -> Result<usize, ReportIoError> {
+        Ok(self.read_timeout(buf, timeout_ms)?)
     }
 }
 
@@ -218,8 +217,9 @@ fn read_one(
             }
             ControlFlow::Continue(())
         }
-        Err(reason) => {
-            tracing::warn!("HID device lost: {reason}");
+        Err(e) => {
+            tracing::warn!("HID device lost: {e}");
+            let reason = e.to_string();
             lock_recovering(shared).status = HidStatus::Disconnected { reason };
             ControlFlow::Break(())
         }
@@ -236,13 +236,17 @@ mod tests {
     struct Unplugged(VecDeque<Vec<u8>>);
 
     impl ReportReader for Unplugged {
-        fn read_report(&mut self, buf: &mut [u8], _timeout_ms: i32) -> Result<usize, String> {
+        fn read_report(
+            &mut self,
+            buf: &mut [u8],
+            _timeout_ms: i32,
+        ) -> Result<usize, ReportIoError> {
             match self.0.pop_front() {
                 Some(r) => {
                     buf[..r.len()].copy_from_slice(&r);
                     Ok(r.len())
                 }
-                None => Err("device disconnected".into()),
+                None => Err(ReportIoError::Disconnected),
             }
         }
     }
@@ -251,7 +255,11 @@ mod tests {
     struct Silent;
 
     impl ReportReader for Silent {
-        fn read_report(&mut self, _buf: &mut [u8], timeout_ms: i32) -> Result<usize, String> {
+        fn read_report(
+            &mut self,
+            _buf: &mut [u8],
+            timeout_ms: i32,
+        ) -> Result<usize, ReportIoError> {
             std::thread::sleep(Duration::from_millis(timeout_ms.unsigned_abs().into()));
             Ok(0)
         }

@@ -4,7 +4,7 @@
 use std::collections::VecDeque;
 use std::time::{Duration, Instant};
 
-use pliant_input::hid::ReportReader;
+use pliant_input::hid::{ReportIoError, ReportReader};
 
 /// Plays reports (one per read), then reports the device gone.
 pub(crate) struct Replay {
@@ -15,9 +15,12 @@ pub(crate) struct Replay {
 }
 
 impl ReportReader for Replay {
-    fn read_report(&mut self, buf: &mut [u8], _timeout_ms: i32) -> Result<usize, String> {
+    fn read_report(&mut self, buf: &mut [u8], _timeout_ms: i32) -> Result<usize, ReportIoError> {
         std::thread::sleep(self.gap);
-        let report = self.reports.pop_front().ok_or("device disconnected")?;
+        let report = self
+            .reports
+            .pop_front()
+            .ok_or(ReportIoError::Disconnected)?;
         let n = report.len().min(buf.len());
         buf[..n].copy_from_slice(&report[..n]);
         Ok(n)
