@@ -8,7 +8,7 @@ use std::time::Instant;
 use glam::Vec3;
 use pliant_avatar::{HumanoidBone, mannequin};
 use pliant_ik::motions::arm_swing;
-use pliant_sim::{AvatarConfig, Controller, GiftShape, GiftSpec, World, WorldConfig};
+use pliant_sim::{AvatarConfig, Controller, GiftCollider, GiftSpec, World, WorldConfig};
 use serde::{Deserialize, Serialize};
 
 /// What to run.
@@ -128,11 +128,11 @@ pub fn run(options: &BenchOptions) -> BenchReport {
                 r(&mut rng) - 0.5,
             );
             let shape = if r(&mut rng) < 0.5 {
-                GiftShape::Box {
+                GiftCollider::Box {
                     half_extents: Vec3::splat(0.05 + 0.1 * r(&mut rng)),
                 }
             } else {
-                GiftShape::Ball {
+                GiftCollider::Ball {
                     radius: 0.05 + 0.1 * r(&mut rng),
                 }
             };

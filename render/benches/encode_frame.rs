@@ -7,7 +7,7 @@ use criterion::{Criterion, criterion_group, criterion_main};
 use glam::{Vec3, Vec4};
 use pliant_avatar::Avatar;
 use pliant_render::offscreen::{OffscreenRenderer, RenderRequest};
-use pliant_render::{GiftObject, GiftShape};
+use pliant_render::{GiftMesh, GiftObject};
 
 fn encode_stream_frame(c: &mut Criterion) {
     let mut offscreen = match OffscreenRenderer::new(1920, 1080) {
@@ -25,19 +25,19 @@ fn encode_stream_frame(c: &mut Criterion) {
     let request = RenderRequest {
         objects: vec![
             GiftObject::new(
-                GiftShape::TenTonWeight,
+                GiftMesh::TenTonWeight,
                 Vec3::new(0.5, 0.2, 0.2),
                 Vec3::new(0.4, 0.4, 0.27),
                 Vec4::ONE,
             ),
             GiftObject::new(
-                GiftShape::Ball,
+                GiftMesh::Ball,
                 Vec3::new(-0.5, 0.15, 0.3),
                 Vec3::splat(0.3),
                 Vec4::ONE,
             ),
             GiftObject::new(
-                GiftShape::Box,
+                GiftMesh::Box,
                 Vec3::new(0.0, 1.8, 0.2),
                 Vec3::splat(0.3),
                 Vec4::ONE,

@@ -11,7 +11,7 @@ use std::time::Instant;
 use glam::{Quat, Vec3, Vec4};
 use pliant_avatar::{Avatar, HumanoidBone};
 use pliant_render::offscreen::{OffscreenRenderer, RenderRequest};
-use pliant_render::{GiftObject, GiftShape};
+use pliant_render::{GiftMesh, GiftObject};
 
 fn median(mut v: Vec<f64>) -> Option<f64> {
     if v.is_empty() {
@@ -39,19 +39,19 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         height,
         objects: vec![
             GiftObject::new(
-                GiftShape::TenTonWeight,
+                GiftMesh::TenTonWeight,
                 Vec3::new(0.5, 0.2, 0.2),
                 Vec3::new(0.4, 0.4, 0.27),
                 Vec4::new(0.5, 0.5, 0.53, 1.0),
             ),
             GiftObject::new(
-                GiftShape::Ball,
+                GiftMesh::Ball,
                 Vec3::new(-0.5, 0.15, 0.3),
                 Vec3::splat(0.3),
                 Vec4::new(0.9, 0.7, 0.2, 1.0),
             ),
             GiftObject::new(
-                GiftShape::Box,
+                GiftMesh::Box,
                 Vec3::new(0.0, 1.8, 0.2),
                 Vec3::splat(0.3),
                 Vec4::new(0.3, 0.6, 0.9, 1.0),

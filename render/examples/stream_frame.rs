@@ -4,7 +4,7 @@
 use glam::{Quat, Vec3, Vec4};
 use pliant_avatar::{Avatar, HumanoidBone};
 use pliant_render::offscreen::{RenderRequest, render_png};
-use pliant_render::{Background, GiftObject, GiftShape};
+use pliant_render::{Background, GiftMesh, GiftObject};
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let mut args = std::env::args().skip(1);
@@ -34,13 +34,13 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         expressions: vec![("happy".into(), 1.0)],
         objects: vec![
             GiftObject::new(
-                GiftShape::TenTonWeight,
+                GiftMesh::TenTonWeight,
                 Vec3::new(0.55, 0.2, 0.25),
                 Vec3::new(0.4, 0.4, 0.27),
                 Vec4::new(0.5, 0.5, 0.53, 1.0),
             ),
             GiftObject::new(
-                GiftShape::Ball,
+                GiftMesh::Ball,
                 Vec3::new(-0.5, 0.12, 0.3),
                 Vec3::splat(0.24),
                 Vec4::new(0.95, 0.75, 0.2, 1.0),

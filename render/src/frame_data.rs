@@ -70,7 +70,7 @@ impl AvatarFrame {
 
 /// The shape of a gift object.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub enum GiftShape {
+pub enum GiftMesh {
     /// A box; `size` is its full extent per axis.
     Box,
     /// A ball; `size.x` is its diameter.
@@ -89,10 +89,10 @@ pub enum GiftShape {
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct GiftObject {
     /// Its shape.
-    pub shape: GiftShape,
+    pub shape: GiftMesh,
     /// Rigid world transform of the object's centre.
     pub world_from_object: Mat4,
-    /// Size in metres (see [`GiftShape`]).
+    /// Size in metres (see [`GiftMesh`]).
     pub size: Vec3,
     /// Linear RGBA colour (multiplies the item image for textured shapes; alpha < 1 blends).
     pub color: Vec4,
@@ -102,7 +102,7 @@ pub struct GiftObject {
 
 impl GiftObject {
     /// An object of `shape` at `position`, upright, with the given size and colour.
-    pub fn new(shape: GiftShape, position: Vec3, size: Vec3, color: Vec4) -> Self {
+    pub fn new(shape: GiftMesh, position: Vec3, size: Vec3, color: Vec4) -> Self {
         Self {
             shape,
             world_from_object: Mat4::from_translation(position),

@@ -57,7 +57,7 @@ pub use camera::{Camera, CameraFraming, CameraView};
 pub use debug_overlay::DebugOverlay;
 pub use device::GpuContext;
 pub use error::RenderError;
-pub use frame_data::{AvatarFrame, FrameData, GiftObject, GiftShape, ItemTextureId, ModelId};
+pub use frame_data::{AvatarFrame, FrameData, GiftMesh, GiftObject, ItemTextureId, ModelId};
 pub use lighting::Lighting;
 pub use meter::MeterConfig;
 pub use renderer::Renderer;

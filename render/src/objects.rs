@@ -6,7 +6,7 @@ use glam::{Mat4, Quat, Vec3, Vec4};
 use wgpu::util::DeviceExt;
 
 use crate::font;
-use crate::frame_data::{GiftObject, GiftShape};
+use crate::frame_data::{GiftMesh, GiftObject};
 use crate::mesh::gpu::GpuMesh;
 use crate::mesh::shapes;
 use crate::mtoon::{MaterialTextures, MtoonLayouts, MtoonParams};
@@ -195,17 +195,17 @@ impl ObjectLibrary {
         camera_eye: Vec3,
     ) -> Option<PreparedObject> {
         let (mesh, textures) = match object.shape {
-            GiftShape::Box => (BuiltinMesh::Box, ObjectTextures::Plain),
-            GiftShape::Ball => (BuiltinMesh::Ball, ObjectTextures::Plain),
-            GiftShape::TenTonWeight => (BuiltinMesh::Weight, ObjectTextures::WeightLabel),
-            GiftShape::TexturedBox(id) => (BuiltinMesh::Box, ObjectTextures::Item(id.0)),
-            GiftShape::Billboard(id) => (BuiltinMesh::Quad, ObjectTextures::Item(id.0)),
-            GiftShape::Prop(_) => return None,
+            GiftMesh::Box => (BuiltinMesh::Box, ObjectTextures::Plain),
+            GiftMesh::Ball => (BuiltinMesh::Ball, ObjectTextures::Plain),
+            GiftMesh::TenTonWeight => (BuiltinMesh::Weight, ObjectTextures::WeightLabel),
+            GiftMesh::TexturedBox(id) => (BuiltinMesh::Box, ObjectTextures::Item(id.0)),
+            GiftMesh::Billboard(id) => (BuiltinMesh::Quad, ObjectTextures::Item(id.0)),
+            GiftMesh::Prop(_) => return None,
         };
         let slot_data = self.slots.get(slot)?;
         let size = match object.shape {
-            GiftShape::Ball => Vec3::splat(object.size.x),
-            GiftShape::Billboard(_) => Vec3::new(object.size.x, object.size.y, 1.0),
+            GiftMesh::Ball => Vec3::splat(object.size.x),
+            GiftMesh::Billboard(_) => Vec3::new(object.size.x, object.size.y, 1.0),
             _ => object.size,
         };
         if !size.is_finite() || !object.world_from_object.is_finite() {
@@ -214,7 +214,7 @@ impl ObjectLibrary {
         let center = object.world_from_object.transform_point3(Vec3::ZERO);
         let world_from_object = match object.shape {
             // Billboards face the camera, staying upright.
-            GiftShape::Billboard(_) => {
+            GiftMesh::Billboard(_) => {
                 let to_camera = camera_eye - center;
                 let yaw = to_camera.x.atan2(to_camera.z);
                 Mat4::from_rotation_translation(Quat::from_rotation_y(yaw), center)
@@ -224,12 +224,12 @@ impl ObjectLibrary {
         let palette = [world_from_object * Mat4::from_scale(size)];
         slot_data.deformation.write(queue, &palette, &[]);
         let mut params = MtoonParams::toon(object.color);
-        if matches!(object.shape, GiftShape::TenTonWeight) {
+        if matches!(object.shape, GiftMesh::TenTonWeight) {
             // Cast iron: dark, with a crisp shade and a cool rim.
             params.shading_toony = 0.85;
             params.rim_color = Vec3::splat(0.2);
         }
-        if matches!(object.shape, GiftShape::Billboard(_)) {
+        if matches!(object.shape, GiftMesh::Billboard(_)) {
             // An image, not a surface: unlit, both sides, alpha from the picture.
             params.unlit = true;
             params.double_sided = true;

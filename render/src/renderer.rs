@@ -12,7 +12,7 @@ use glam::{Mat4, Vec3};
 use pliant_avatar::Avatar;
 use wgpu::util::DeviceExt;
 
-use crate::frame_data::{FrameData, GiftShape, ItemTextureId, ModelId};
+use crate::frame_data::{FrameData, GiftMesh, ItemTextureId, ModelId};
 use crate::lighting::FrameUniforms;
 use crate::meter::{MeterLayout, MeterPass};
 use crate::model::GpuModel;
@@ -192,7 +192,7 @@ impl Renderer {
         ))
     }
 
-    /// Uploads a viewer's item image for [`GiftShape::TexturedBox`] and [`GiftShape::Billboard`].
+    /// Uploads a viewer's item image for [`GiftMesh::TexturedBox`] and [`GiftMesh::Billboard`].
     pub fn add_item_texture(
         &mut self,
         device: &wgpu::Device,
@@ -285,7 +285,7 @@ impl Renderer {
         let mut slot = 0;
         for object in &frame.objects {
             let center = object.world_from_object.transform_point3(Vec3::ZERO);
-            if let GiftShape::Prop(id) = object.shape {
+            if let GiftMesh::Prop(id) = object.shape {
                 let Some(model) = self.models.get_mut(id.0) else {
                     continue;
                 };

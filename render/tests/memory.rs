@@ -11,7 +11,7 @@ mod support;
 
 use glam::{Mat4, Vec3, Vec4};
 use pliant_render::offscreen::{OffscreenRenderer, RenderRequest};
-use pliant_render::{Background, FrameData, GiftObject, GiftShape};
+use pliant_render::{Background, FrameData, GiftMesh, GiftObject};
 
 /// Frames before the first measurement: pipelines, staging pools and allocator arenas settle.
 const WARM_UP_FRAMES: usize = 10;
@@ -89,19 +89,19 @@ fn stream_frames_do_not_grow_process_memory() {
         background: Background::Chroma([0, 255, 0]),
         objects: vec![
             GiftObject::new(
-                GiftShape::Ball,
+                GiftMesh::Ball,
                 Vec3::new(-0.5, 0.15, 0.3),
                 Vec3::splat(0.3),
                 Vec4::new(0.8, 0.1, 0.1, 1.0),
             ),
             GiftObject::new(
-                GiftShape::Box,
+                GiftMesh::Box,
                 Vec3::new(0.0, 1.0, 0.3),
                 Vec3::splat(0.3),
                 Vec4::ONE,
             ),
             GiftObject::new(
-                GiftShape::TenTonWeight,
+                GiftMesh::TenTonWeight,
                 Vec3::new(0.5, 0.2, 0.2),
                 Vec3::new(0.4, 0.4, 0.27),
                 Vec4::ONE,

@@ -7,7 +7,7 @@ use glam::{Mat4, Quat, Vec3, Vec4};
 use image::RgbaImage;
 use pliant_render::meter::{MeterLayout, TRACK_COLOR};
 use pliant_render::{
-    AvatarFrame, Background, Camera, FrameData, GiftObject, GiftShape, MeterConfig,
+    AvatarFrame, Background, Camera, FrameData, GiftMesh, GiftObject, MeterConfig,
 };
 
 const W: u32 = 320;
@@ -24,7 +24,7 @@ fn objects_camera() -> Camera {
 
 fn gift_objects() -> Vec<GiftObject> {
     let mut tilted = GiftObject::new(
-        GiftShape::Box,
+        GiftMesh::Box,
         Vec3::new(-0.75, 0.25, 0.0),
         Vec3::splat(0.4),
         Vec4::new(0.9, 0.25, 0.3, 1.0),
@@ -36,13 +36,13 @@ fn gift_objects() -> Vec<GiftObject> {
     vec![
         tilted,
         GiftObject::new(
-            GiftShape::Ball,
+            GiftMesh::Ball,
             Vec3::new(0.0, 0.6, 0.0),
             Vec3::splat(0.4),
             Vec4::new(0.25, 0.55, 0.95, 1.0),
         ),
         GiftObject::new(
-            GiftShape::TenTonWeight,
+            GiftMesh::TenTonWeight,
             Vec3::new(0.75, 0.3, 0.0),
             Vec3::new(0.6, 0.6, 0.4),
             Vec4::new(0.5, 0.5, 0.53, 1.0),
@@ -206,7 +206,7 @@ fn billboard_shows_the_item_image_facing_the_camera() {
     };
     // Its own transform faces +X; the billboard must turn to the camera anyway.
     let mut billboard = GiftObject::new(
-        GiftShape::Billboard(id),
+        GiftMesh::Billboard(id),
         Vec3::new(0.0, 1.0, 0.0),
         Vec3::new(0.8, 0.8, 0.0),
         Vec4::ONE,

@@ -16,7 +16,7 @@ use crate::ids::GiftId;
 
 /// The shape of a gift, in its own frame (centred on its origin).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub enum GiftShape {
+pub enum GiftCollider {
     /// A box.
     Box {
         /// Half extents, m.
@@ -40,8 +40,8 @@ pub enum GiftShape {
     },
 }
 
-impl GiftShape {
-    /// The hull points of a [`GiftShape::Weight`] of base width `size`.
+impl GiftCollider {
+    /// The hull points of a [`GiftCollider::Weight`] of base width `size`.
     pub fn weight_points(size: f32) -> Vec<Vec3> {
         let (b, t, h) = (0.5 * size, 0.3 * size, 0.3 * size);
         let mut points = Vec::with_capacity(8);
@@ -56,17 +56,19 @@ impl GiftShape {
     /// Half extents of the shape's bounding box (its "size" for renderers).
     pub fn half_extents(&self) -> Vec3 {
         match self {
-            GiftShape::Box { half_extents } => *half_extents,
-            GiftShape::Ball { radius } => Vec3::splat(*radius),
-            GiftShape::Weight { size } => Vec3::new(0.5 * size, 0.3 * size, 0.5 * size),
-            GiftShape::Convex { points } => points.iter().fold(Vec3::ZERO, |m, p| m.max(p.abs())),
+            GiftCollider::Box { half_extents } => *half_extents,
+            GiftCollider::Ball { radius } => Vec3::splat(*radius),
+            GiftCollider::Weight { size } => Vec3::new(0.5 * size, 0.3 * size, 0.5 * size),
+            GiftCollider::Convex { points } => {
+                points.iter().fold(Vec3::ZERO, |m, p| m.max(p.abs()))
+            }
         }
     }
 
     fn collider(&self) -> Result<ColliderBuilder, SimError> {
         let finite_positive = |v: f32| v.is_finite() && v > 1e-4;
         match self {
-            GiftShape::Box { half_extents } => {
+            GiftCollider::Box { half_extents } => {
                 if !half_extents.to_array().iter().all(|&v| finite_positive(v)) {
                     return Err(SimError::InvalidGift("box half extents must be positive"));
                 }
@@ -76,20 +78,20 @@ impl GiftShape {
                     half_extents.z,
                 ))
             }
-            GiftShape::Ball { radius } => {
+            GiftCollider::Ball { radius } => {
                 if !finite_positive(*radius) {
                     return Err(SimError::InvalidGift("ball radius must be positive"));
                 }
                 Ok(ColliderBuilder::ball(*radius))
             }
-            GiftShape::Weight { size } => {
+            GiftCollider::Weight { size } => {
                 if !finite_positive(*size) {
                     return Err(SimError::InvalidGift("weight size must be positive"));
                 }
-                ColliderBuilder::convex_hull(&GiftShape::weight_points(*size))
+                ColliderBuilder::convex_hull(&GiftCollider::weight_points(*size))
                     .ok_or(SimError::InvalidGift("weight hull failed"))
             }
-            GiftShape::Convex { points } => {
+            GiftCollider::Convex { points } => {
                 if points.len() < 4 || !points.iter().all(|p| p.is_finite()) {
                     return Err(SimError::InvalidGift(
                         "a convex gift needs ≥ 4 finite points",
@@ -106,7 +108,7 @@ impl GiftShape {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct GiftSpec {
     /// Shape and size.
-    pub shape: GiftShape,
+    pub shape: GiftCollider,
     /// Mass, kg (clamped to 0.01..100 000).
     pub mass_kg: f32,
     /// Spawn position, m.
@@ -127,7 +129,7 @@ pub struct GiftSpec {
 
 impl GiftSpec {
     /// A gift of `shape` and `mass_kg` at rest at `position`, friction 0.5, restitution 0.3.
-    pub fn new(shape: GiftShape, mass_kg: f32, position: Vec3) -> Self {
+    pub fn new(shape: GiftCollider, mass_kg: f32, position: Vec3) -> Self {
         Self {
             shape,
             mass_kg,
@@ -144,7 +146,7 @@ impl GiftSpec {
     /// A cube of edge `edge` m.
     pub fn cube(edge: f32, mass_kg: f32, position: Vec3) -> Self {
         Self::new(
-            GiftShape::Box {
+            GiftCollider::Box {
                 half_extents: Vec3::splat(0.5 * edge),
             },
             mass_kg,
@@ -154,7 +156,7 @@ impl GiftSpec {
 
     /// The paper's falling 10 kg weight, drawn as a cartoon "10 t" weight of 0.3 m.
     pub fn ten_ton_weight(position: Vec3) -> Self {
-        Self::new(GiftShape::Weight { size: 0.3 }, 10.0, position)
+        Self::new(GiftCollider::Weight { size: 0.3 }, 10.0, position)
     }
 
     /// Sets the initial velocity.
@@ -193,7 +195,7 @@ pub struct GiftInfo {
     /// Its id.
     pub id: GiftId,
     /// Its shape.
-    pub shape: GiftShape,
+    pub shape: GiftCollider,
     /// Its pose.
     pub transform: RigidTransform,
     /// Half extents of its bounding box, m.
@@ -208,7 +210,7 @@ pub(crate) struct Gift {
     pub id: GiftId,
     pub body: RigidBodyHandle,
     pub collider: ColliderHandle,
-    pub shape: GiftShape,
+    pub shape: GiftCollider,
     pub mass_kg: f32,
     pub despawn_at: Option<f64>,
 }

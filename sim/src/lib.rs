@@ -51,7 +51,7 @@ pub use config::{
     WorldConfig,
 };
 pub use error::SimError;
-pub use gift::{GiftInfo, GiftShape, GiftSpec};
+pub use gift::{GiftCollider, GiftInfo, GiftSpec};
 pub use hit::HitEvent;
 pub use ids::{AvatarId, GiftId, SpringId, StaticId};
 pub use kinematics::DriveTargets;

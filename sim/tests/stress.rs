@@ -5,7 +5,7 @@ mod common;
 use common::world_with;
 use glam::Vec3;
 use pliant_avatar::PoseVelocity;
-use pliant_sim::{Controller, GiftShape, GiftSpec, WorldConfig};
+use pliant_sim::{Controller, GiftCollider, GiftSpec, WorldConfig};
 
 #[test]
 fn five_hundred_random_gifts_in_a_minute_keep_everything_finite_and_bounded() {
@@ -36,11 +36,11 @@ fn five_hundred_random_gifts_in_a_minute_keep_everything_finite_and_bounded() {
             let speed = 30.0 * random();
             let size = 0.05 + 0.25 * random();
             let shape = match spawned % 3 {
-                0 => GiftShape::Box {
+                0 => GiftCollider::Box {
                     half_extents: Vec3::splat(size),
                 },
-                1 => GiftShape::Ball { radius: size },
-                _ => GiftShape::Weight { size: 2.0 * size },
+                1 => GiftCollider::Ball { radius: size },
+                _ => GiftCollider::Weight { size: 2.0 * size },
             };
             let spec = GiftSpec::new(shape, 0.1 + 49.9 * random(), from)
                 .with_velocity((Vec3::new(0.0, 1.1, 0.0) - from).normalize_or_zero() * speed)

@@ -6,7 +6,9 @@ mod common;
 use common::{fast_arm, two_avatars, world_with};
 use glam::{Quat, Vec3};
 use pliant_avatar::{HumanoidBone, PoseVelocity};
-use pliant_sim::{Controller, GiftShape, GiftSpec, SpringSpec, TargetOutcome, World, WorldConfig};
+use pliant_sim::{
+    Controller, GiftCollider, GiftSpec, SpringSpec, TargetOutcome, World, WorldConfig,
+};
 
 fn hand(world: &World, id: pliant_sim::AvatarId) -> Vec3 {
     world
@@ -101,7 +103,7 @@ fn a_blown_up_avatar_is_reset_to_the_input_pose() {
     world
         .spawn_gift(
             GiftSpec::new(
-                GiftShape::Ball { radius: 0.3 },
+                GiftCollider::Ball { radius: 0.3 },
                 100_000.0,
                 Vec3::new(0.0, 1.1, -2.0),
             )
@@ -210,7 +212,7 @@ fn the_gift_cap_removes_the_oldest_and_lifetimes_expire() {
     assert!(
         world
             .spawn_gift(GiftSpec::new(
-                GiftShape::Convex {
+                GiftCollider::Convex {
                     points: vec![Vec3::ZERO; 4]
                 },
                 1.0,

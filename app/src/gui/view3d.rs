@@ -16,8 +16,8 @@ use glam::{Mat4, Vec2, Vec3, Vec4};
 use pliant_avatar::{Avatar, HumanoidBone};
 use pliant_input::SourceClock;
 use pliant_render::{
-    AvatarFrame, Background, BodyBounds, Camera, CameraFraming, CameraView, FrameData, GiftObject,
-    GiftShape as DrawShape, ItemTextureId, MeterConfig, ModelId, PosedBounds, Renderer,
+    AvatarFrame, Background, BodyBounds, Camera, CameraFraming, CameraView, FrameData, GiftMesh,
+    GiftObject, ItemTextureId, MeterConfig, ModelId, PosedBounds, Renderer,
 };
 
 use self::springs::SpringBones;
@@ -368,16 +368,14 @@ impl ViewResources {
             let texture = self.texture(device, queue, gift);
             let (shape, color) = match (gift.shape, texture) {
                 (GiftShape::Box | GiftShape::PngBox, Some(t)) => {
-                    (DrawShape::TexturedBox(t), Vec4::ONE)
+                    (GiftMesh::TexturedBox(t), Vec4::ONE)
                 }
                 (GiftShape::Box | GiftShape::PngBox, None) => {
-                    (DrawShape::Box, Vec4::new(0.55, 0.3, 0.12, 1.0))
+                    (GiftMesh::Box, Vec4::new(0.55, 0.3, 0.12, 1.0))
                 }
-                (GiftShape::Ball, _) => (DrawShape::Ball, Vec4::new(0.8, 0.08, 0.08, 1.0)),
-                (GiftShape::Plushie, _) => (DrawShape::Ball, Vec4::new(0.85, 0.45, 0.6, 1.0)),
-                (GiftShape::Weight, _) => {
-                    (DrawShape::TenTonWeight, Vec4::new(0.08, 0.08, 0.1, 1.0))
-                }
+                (GiftShape::Ball, _) => (GiftMesh::Ball, Vec4::new(0.8, 0.08, 0.08, 1.0)),
+                (GiftShape::Plushie, _) => (GiftMesh::Ball, Vec4::new(0.85, 0.45, 0.6, 1.0)),
+                (GiftShape::Weight, _) => (GiftMesh::TenTonWeight, Vec4::new(0.08, 0.08, 0.1, 1.0)),
             };
             frame.objects.push(GiftObject {
                 shape,

@@ -6,7 +6,7 @@ use std::collections::HashSet;
 use std::sync::Arc;
 
 use pliant_avatar::HumanoidBone;
-use pliant_sim::{GiftId, GiftShape as SimShape, World};
+use pliant_sim::{GiftCollider, GiftId, World};
 
 use super::command::{Command, FallingObject};
 use super::gifts::GiftQueue;
@@ -180,9 +180,9 @@ impl GiftDirector {
             return;
         };
         let (base, name) = match info.shape {
-            SimShape::Ball { .. } => ("ball", "ball"),
-            SimShape::Weight { .. } => ("weight-10t", "weight"),
-            SimShape::Box { .. } | SimShape::Convex { .. } => ("box", "cube"),
+            GiftCollider::Ball { .. } => ("ball", "ball"),
+            GiftCollider::Weight { .. } => ("weight-10t", "weight"),
+            GiftCollider::Box { .. } | GiftCollider::Convex { .. } => ("box", "cube"),
         };
         let Some(item) = self.item_like(base, |item| {
             item.mass_kg = info.mass_kg;

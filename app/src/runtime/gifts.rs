@@ -7,7 +7,7 @@ use std::sync::Arc;
 
 use glam::{Quat, Vec3};
 use pliant_avatar::HumanoidBone;
-use pliant_sim::{GiftId, GiftShape as SimShape, GiftSpec};
+use pliant_sim::{GiftCollider, GiftId, GiftSpec};
 
 use crate::api::{GiftItem, GiftShape, ThrowFrom, ThrowOrder};
 
@@ -211,19 +211,19 @@ pub(crate) fn ballistic_velocity(start: Vec3, target: Vec3, flight_s: f32) -> Ve
 }
 
 /// The sim's shape for a catalogue item.
-pub(crate) fn sim_shape(item: &GiftItem) -> SimShape {
+pub(crate) fn sim_shape(item: &GiftItem) -> GiftCollider {
     let size = if item.size_m.is_finite() {
         item.size_m.clamp(0.02, 10.0)
     } else {
         0.25
     };
     match item.shape {
-        GiftShape::Box => SimShape::Box {
+        GiftShape::Box => GiftCollider::Box {
             half_extents: Vec3::splat(0.5 * size),
         },
-        GiftShape::Ball | GiftShape::Plushie => SimShape::Ball { radius: 0.5 * size },
-        GiftShape::Weight => SimShape::Weight { size },
-        GiftShape::PngBox => SimShape::Box {
+        GiftShape::Ball | GiftShape::Plushie => GiftCollider::Ball { radius: 0.5 * size },
+        GiftShape::Weight => GiftCollider::Weight { size },
+        GiftShape::PngBox => GiftCollider::Box {
             half_extents: Vec3::new(0.5 * size, 0.5 * size, 0.1 * size),
         },
     }

@@ -4,7 +4,7 @@
 //! blow-up reset is the designed answer.)
 
 use glam::Vec3;
-use pliant_sim::{AvatarConfig, Controller, GiftShape, GiftSpec, World};
+use pliant_sim::{AvatarConfig, Controller, GiftCollider, GiftSpec, World};
 use serde_json::json;
 
 use super::cases::{Verdict, fields};
@@ -35,7 +35,7 @@ fn next_gift(random: &mut Random, n: usize, centre: Vec3, head: Vec3) -> GiftSpe
         let size = 0.2 + 0.2 * random.next();
         let above = head + Vec3::new(0.2 * random.next() - 0.1, 1.0, 0.2 * random.next() - 0.1);
         return GiftSpec::new(
-            GiftShape::Weight { size },
+            GiftCollider::Weight { size },
             20.0 + 30.0 * random.next(),
             above,
         );
@@ -49,10 +49,10 @@ fn next_gift(random: &mut Random, n: usize, centre: Vec3, head: Vec3) -> GiftSpe
     let from = centre + dir * (1.5 + 1.5 * random.next());
     let size = 0.05 + 0.15 * random.next();
     let shape = match n % 2 {
-        0 => GiftShape::Box {
+        0 => GiftCollider::Box {
             half_extents: Vec3::splat(size),
         },
-        _ => GiftShape::Ball { radius: size },
+        _ => GiftCollider::Ball { radius: size },
     };
     let speed = 2.0 + 13.0 * random.next();
     let spin = Vec3::new(random.next(), random.next(), random.next()) * 10.0;

@@ -110,10 +110,10 @@ fn side_camera(gap_z: f32) -> Camera {
 
 fn gift_object(gift: &GiftInfo) -> GiftObject {
     let shape = match gift.shape {
-        pliant_sim::GiftShape::Ball { .. } => pliant_render::GiftShape::Ball,
-        pliant_sim::GiftShape::Weight { .. } => pliant_render::GiftShape::TenTonWeight,
-        pliant_sim::GiftShape::Box { .. } | pliant_sim::GiftShape::Convex { .. } => {
-            pliant_render::GiftShape::Box
+        pliant_sim::GiftCollider::Ball { .. } => pliant_render::GiftMesh::Ball,
+        pliant_sim::GiftCollider::Weight { .. } => pliant_render::GiftMesh::TenTonWeight,
+        pliant_sim::GiftCollider::Box { .. } | pliant_sim::GiftCollider::Convex { .. } => {
+            pliant_render::GiftMesh::Box
         }
     };
     let color = if gift.mass_kg >= 5.0 {

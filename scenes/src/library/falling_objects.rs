@@ -3,7 +3,7 @@
 
 use glam::Vec3;
 use pliant_avatar::{HumanoidBone, Skeleton};
-use pliant_sim::{GiftShape, GiftSpec};
+use pliant_sim::{GiftCollider, GiftSpec};
 
 use super::SceneId;
 use super::stage::{probe, script, stage};
@@ -20,7 +20,7 @@ pub(super) fn falling_objects(subject: &Skeleton, partner: &Skeleton) -> SceneSc
     // of ~0.3 m onto the crown.
     let above =
         |half_height: f32| a.rest(HumanoidBone::Head) + Vec3::Y * (0.55 * a.s + half_height);
-    let ball = GiftSpec::new(GiftShape::Ball { radius: 0.11 }, 1.0, above(0.11));
+    let ball = GiftSpec::new(GiftCollider::Ball { radius: 0.11 }, 1.0, above(0.11));
     let cube = GiftSpec::cube(0.25, 3.0, above(0.125));
     let weight = GiftSpec::ten_ton_weight(above(0.09));
     let drops: [(f64, &str, GiftSpec); 4] = [
