@@ -10,8 +10,8 @@
 
 use super::HidDecodeError;
 use super::gamepad::{
-    ACCEL_MS2_PER_LSB, GYRO_RAD_PER_LSB, PadButtons, PadReportKind, PadState,
-    checked_bluetooth_report, stick, trigger, vec3_i16,
+    ACCEL_MS2_PER_LSB, GYRO_RAD_PER_LSB, PadButtons, PadReportKind, PadState, SonyLayout,
+    decode_sony_report, stick, trigger, vec3_i16,
 };
 
 /// Sony's USB vendor ID.
@@ -19,25 +19,17 @@ pub const SONY_VID: u16 = 0x054C;
 /// DualShock 4 product IDs: v1, v2, wireless adapter.
 pub const DS4_PIDS: [u16; 3] = [0x05C4, 0x09CC, 0x0BA0];
 
-const USB_LEN: usize = 64;
-const BT_FULL_LEN: usize = 78;
-const BT_MINIMAL_LEN: usize = 10;
-
-/// Decodes one DualShock 4 input report.
+/// Decodes one DualShock 4 input report (Bluetooth full report `0x11`, common struct at
+/// byte 3).
 pub fn decode_ds4(report: &[u8]) -> Result<PadState, HidDecodeError> {
-    let id = *report.first().ok_or(HidDecodeError::Empty)?;
-    match id {
-        0x01 if report.len() >= USB_LEN => Ok(decode_full(report, 1, PadReportKind::Usb)),
-        0x01 => {
-            HidDecodeError::need(report, BT_MINIMAL_LEN)?;
-            Ok(decode_minimal(report))
-        }
-        0x11 => {
-            let report = checked_bluetooth_report(report, BT_FULL_LEN)?;
-            Ok(decode_full(report, 3, PadReportKind::BluetoothFull))
-        }
-        other => Err(HidDecodeError::UnknownReport(other)),
-    }
+    decode_sony_report(
+        report,
+        &SonyLayout {
+            bluetooth_full_id: 0x11,
+            bluetooth_full_base: 3,
+            decode_full,
+        },
+    )
 }
 
 /// The common struct at `base` (lengths checked by the caller).
@@ -52,20 +44,6 @@ fn decode_full(r: &[u8], base: usize, kind: PadReportKind) -> PadState {
         sensor_timestamp: Some(u32::from(u16::from_le_bytes([r[base + 9], r[base + 10]]))),
         gyro: vec3_i16(r, base + 12, GYRO_RAD_PER_LSB),
         accel: vec3_i16(r, base + 18, ACCEL_MS2_PER_LSB),
-    }
-}
-
-fn decode_minimal(r: &[u8]) -> PadState {
-    PadState {
-        kind: PadReportKind::BluetoothMinimal,
-        left_stick: [stick(r[1]), stick(r[2])],
-        right_stick: [stick(r[3]), stick(r[4])],
-        buttons: PadButtons::from_bytes(r[5], r[6], r[7] & 0x03),
-        l2: trigger(r[8]),
-        r2: trigger(r[9]),
-        gyro: None,
-        accel: None,
-        sensor_timestamp: None,
     }
 }
 

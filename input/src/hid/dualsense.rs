@@ -10,42 +10,24 @@
 
 use super::HidDecodeError;
 use super::gamepad::{
-    ACCEL_MS2_PER_LSB, GYRO_RAD_PER_LSB, PadButtons, PadReportKind, PadState,
-    checked_bluetooth_report, stick, trigger, vec3_i16,
+    ACCEL_MS2_PER_LSB, GYRO_RAD_PER_LSB, PadButtons, PadReportKind, PadState, SonyLayout,
+    decode_sony_report, stick, trigger, vec3_i16,
 };
 
 /// DualSense product IDs: DualSense, DualSense Edge (vendor [`super::ds4::SONY_VID`]).
 pub const DUALSENSE_PIDS: [u16; 2] = [0x0CE6, 0x0DF2];
 
-const USB_LEN: usize = 64;
-const BT_FULL_LEN: usize = 78;
-const BT_SIMPLE_LEN: usize = 10;
-
-/// Decodes one DualSense input report.
+/// Decodes one DualSense input report (Bluetooth full report `0x31`, common struct at
+/// byte 2).
 pub fn decode_dualsense(report: &[u8]) -> Result<PadState, HidDecodeError> {
-    let id = *report.first().ok_or(HidDecodeError::Empty)?;
-    match id {
-        0x01 if report.len() >= USB_LEN => Ok(decode_full(report, 1, PadReportKind::Usb)),
-        0x01 => {
-            HidDecodeError::need(report, BT_SIMPLE_LEN)?;
-            Ok(PadState {
-                kind: PadReportKind::BluetoothMinimal,
-                left_stick: [stick(report[1]), stick(report[2])],
-                right_stick: [stick(report[3]), stick(report[4])],
-                buttons: PadButtons::from_bytes(report[5], report[6], report[7] & 0x03),
-                l2: trigger(report[8]),
-                r2: trigger(report[9]),
-                gyro: None,
-                accel: None,
-                sensor_timestamp: None,
-            })
-        }
-        0x31 => {
-            let report = checked_bluetooth_report(report, BT_FULL_LEN)?;
-            Ok(decode_full(report, 2, PadReportKind::BluetoothFull))
-        }
-        other => Err(HidDecodeError::UnknownReport(other)),
-    }
+    decode_sony_report(
+        report,
+        &SonyLayout {
+            bluetooth_full_id: 0x31,
+            bluetooth_full_base: 2,
+            decode_full,
+        },
+    )
 }
 
 /// The common struct at `base`: LX LY RX RY L2 R2 seq buttons[4] reserved[4] gyro accel ts.

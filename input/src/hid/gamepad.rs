@@ -190,6 +190,66 @@ pub(crate) fn checked_bluetooth_report(
     }
 }
 
+/// Length of a USB input report (ID `0x01`).
+const USB_LEN: usize = 64;
+/// Length of a Bluetooth full input report, CRC-32 included.
+const BT_FULL_LEN: usize = 78;
+/// Length of the Bluetooth minimal (simple) report (ID `0x01`, no motion data).
+const BT_MINIMAL_LEN: usize = 10;
+
+/// Where the DualShock 4 and DualSense input reports differ: the Bluetooth full report's
+/// ID, the byte its common struct starts at, and how the common struct is read.
+pub(crate) struct SonyLayout {
+    /// Report ID of the Bluetooth full report.
+    pub bluetooth_full_id: u8,
+    /// Byte of the common struct in the Bluetooth full report.
+    pub bluetooth_full_base: usize,
+    /// Reads the common struct at a byte (lengths already checked).
+    pub decode_full: fn(&[u8], usize, PadReportKind) -> PadState,
+}
+
+/// Decodes a Sony pad's input report by its ID, as Linux `hid-playstation` tells them
+/// apart: USB `0x01` (64 bytes, common struct at byte 1), Bluetooth minimal `0x01`
+/// (10 bytes: sticks, three button bytes in the DualShock 4 arrangement, triggers) and the
+/// Bluetooth full report (78 bytes, CRC-32 checked).
+pub(crate) fn decode_sony_report(
+    report: &[u8],
+    layout: &SonyLayout,
+) -> Result<PadState, super::HidDecodeError> {
+    let id = *report.first().ok_or(super::HidDecodeError::Empty)?;
+    match id {
+        0x01 if report.len() >= USB_LEN => Ok((layout.decode_full)(report, 1, PadReportKind::Usb)),
+        0x01 => {
+            super::HidDecodeError::need(report, BT_MINIMAL_LEN)?;
+            Ok(decode_bluetooth_minimal(report))
+        }
+        id if id == layout.bluetooth_full_id => {
+            let report = checked_bluetooth_report(report, BT_FULL_LEN)?;
+            Ok((layout.decode_full)(
+                report,
+                layout.bluetooth_full_base,
+                PadReportKind::BluetoothFull,
+            ))
+        }
+        other => Err(super::HidDecodeError::UnknownReport(other)),
+    }
+}
+
+/// The Bluetooth minimal report (length checked by the caller).
+fn decode_bluetooth_minimal(r: &[u8]) -> PadState {
+    PadState {
+        kind: PadReportKind::BluetoothMinimal,
+        left_stick: [stick(r[1]), stick(r[2])],
+        right_stick: [stick(r[3]), stick(r[4])],
+        buttons: PadButtons::from_bytes(r[5], r[6], r[7] & 0x03),
+        l2: trigger(r[8]),
+        r2: trigger(r[9]),
+        gyro: None,
+        accel: None,
+        sensor_timestamp: None,
+    }
+}
+
 /// Standard reflected CRC-32 (as in zlib), bitwise: reports are short.
 pub fn crc32(bytes: impl IntoIterator<Item = u8>) -> u32 {
     let mut crc = 0xFFFF_FFFF_u32;
