@@ -3,9 +3,8 @@
 //! chroma-key colour (hard coverage threshold, so no anti-aliased pixel ever mixes with the
 //! key), or an image (aspect-filled).
 
-use crate::pipeline::{
-    BRANCH_PARAMS_USAGE, SimplePipeline, branch_params_entry, sampler_entry, texture_entry,
-};
+use crate::fullscreen_pass::FullscreenPass;
+use crate::pipeline::{sampler_entry, texture_entry};
 use crate::shader::ShaderKind;
 use crate::texture::{self, GpuTexture, TextureSource};
 
@@ -53,13 +52,10 @@ struct CompositeUniforms {
 
 /// The composite pipeline and its inputs.
 pub(crate) struct CompositePass {
-    pipeline: wgpu::RenderPipeline,
-    layout: wgpu::BindGroupLayout,
-    uniforms: wgpu::Buffer,
+    pass: FullscreenPass,
     sampler: wgpu::Sampler,
     image: GpuTexture,
     image_size: (u32, u32),
-    bind_group: Option<wgpu::BindGroup>,
 }
 
 impl CompositePass {
@@ -68,27 +64,21 @@ impl CompositePass {
         queue: &wgpu::Queue,
         target_format: wgpu::TextureFormat,
     ) -> Self {
-        let module = ShaderKind::Background.create_module(device);
         let fragment = wgpu::ShaderStages::FRAGMENT;
-        let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-            label: Some("composite layout"),
-            entries: &[
-                branch_params_entry(0, fragment),
+        let pass = FullscreenPass::new(
+            device,
+            "composite",
+            ShaderKind::Background,
+            &[
                 // The resolved scene is read texel by texel; the background image is filtered.
                 texture_entry(1, fragment, false),
                 texture_entry(2, fragment, true),
                 sampler_entry(3, fragment),
             ],
-        });
-        let pipeline =
-            SimplePipeline::fullscreen("composite pipeline", &layout, &module, target_format, None)
-                .build(device);
-        let uniforms = device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("composite uniforms"),
-            size: std::mem::size_of::<CompositeUniforms>() as u64,
-            usage: BRANCH_PARAMS_USAGE,
-            mapped_at_creation: false,
-        });
+            std::mem::size_of::<CompositeUniforms>(),
+            target_format,
+            None,
+        );
         let sampler = device.create_sampler(&wgpu::SamplerDescriptor {
             label: Some("background sampler"),
             mag_filter: wgpu::FilterMode::Linear,
@@ -108,13 +98,10 @@ impl CompositePass {
             },
         );
         Self {
-            pipeline,
-            layout,
-            uniforms,
+            pass,
             sampler,
             image,
             image_size: (1, 1),
-            bind_group: None,
         }
     }
 
@@ -141,28 +128,14 @@ impl CompositePass {
 
     /// Binds the resolved scene texture (after a resize or a new image).
     pub(crate) fn bind_scene(&mut self, device: &wgpu::Device, scene: &wgpu::TextureView) {
-        self.bind_group = Some(device.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some("composite"),
-            layout: &self.layout,
-            entries: &[
-                wgpu::BindGroupEntry {
-                    binding: 0,
-                    resource: self.uniforms.as_entire_binding(),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 1,
-                    resource: wgpu::BindingResource::TextureView(scene),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 2,
-                    resource: wgpu::BindingResource::TextureView(&self.image.view),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 3,
-                    resource: wgpu::BindingResource::Sampler(&self.sampler),
-                },
+        self.pass.bind(
+            device,
+            &[
+                wgpu::BindingResource::TextureView(scene),
+                wgpu::BindingResource::TextureView(&self.image.view),
+                wgpu::BindingResource::Sampler(&self.sampler),
             ],
-        }));
+        );
     }
 
     pub(crate) fn prepare(
@@ -187,15 +160,11 @@ impl CompositePass {
             ],
             image_fit: aspect_fill(self.image_size, (width, height)),
         };
-        queue.write_buffer(&self.uniforms, 0, bytemuck::bytes_of(&uniforms));
+        self.pass.write_params(queue, bytemuck::bytes_of(&uniforms));
     }
 
     pub(crate) fn paint(&self, pass: &mut wgpu::RenderPass<'_>) {
-        if let Some(bind_group) = &self.bind_group {
-            pass.set_pipeline(&self.pipeline);
-            pass.set_bind_group(0, bind_group, &[]);
-            pass.draw(0..3, 0..1);
-        }
+        self.pass.paint(pass);
     }
 }
 

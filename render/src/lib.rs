@@ -33,6 +33,7 @@ mod error;
 mod expressions;
 mod font;
 pub mod frame_data;
+mod fullscreen_pass;
 pub mod lighting;
 pub mod mesh;
 pub mod meter;

@@ -7,9 +7,8 @@
 //! is stored byte-exact). The stream texture can also be registered as an egui texture or
 //! read back.
 
-use crate::pipeline::{
-    BRANCH_PARAMS_USAGE, SimplePipeline, branch_params_entry, sampler_entry, texture_entry,
-};
+use crate::fullscreen_pass::FullscreenPass;
+use crate::pipeline::{sampler_entry, texture_entry};
 use crate::scene_target::{DEPTH_FORMAT, SAMPLE_COUNT, SCENE_FORMAT};
 use crate::shader::ShaderKind;
 
@@ -84,11 +83,8 @@ struct PresentUniforms {
 
 /// Draws the stream texture into a host pass of `host_format`.
 pub(crate) struct PresentPass {
-    pipeline: wgpu::RenderPipeline,
-    layout: wgpu::BindGroupLayout,
-    uniforms: wgpu::Buffer,
+    pass: FullscreenPass,
     sampler: wgpu::Sampler,
-    bind_group: Option<wgpu::BindGroup>,
 }
 
 impl PresentPass {
@@ -97,34 +93,19 @@ impl PresentPass {
         queue: &wgpu::Queue,
         host_format: wgpu::TextureFormat,
     ) -> Self {
-        let module = ShaderKind::StreamView.create_module(device);
         let fragment = wgpu::ShaderStages::FRAGMENT;
-        let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-            label: Some("present layout"),
-            entries: &[
-                branch_params_entry(0, fragment),
-                texture_entry(1, fragment, true),
-                sampler_entry(2, fragment),
-            ],
-        });
-        let pipeline = SimplePipeline::fullscreen(
-            "present pipeline",
-            &layout,
-            &module,
+        let pass = FullscreenPass::new(
+            device,
+            "present",
+            ShaderKind::StreamView,
+            &[texture_entry(1, fragment, true), sampler_entry(2, fragment)],
+            std::mem::size_of::<PresentUniforms>(),
             host_format,
             Some(wgpu::BlendState::PREMULTIPLIED_ALPHA_BLENDING),
-        )
-        .build(device);
-        let uniforms = device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("present uniforms"),
-            size: std::mem::size_of::<PresentUniforms>() as u64,
-            usage: BRANCH_PARAMS_USAGE,
-            mapped_at_creation: false,
-        });
+        );
         let srgb = if host_format.is_srgb() { 1.0 } else { 0.0 };
-        queue.write_buffer(
-            &uniforms,
-            0,
+        pass.write_params(
+            queue,
             bytemuck::bytes_of(&PresentUniforms {
                 target_is_srgb: [srgb, 0.0, 0.0, 0.0],
             }),
@@ -135,41 +116,20 @@ impl PresentPass {
             min_filter: wgpu::FilterMode::Linear,
             ..Default::default()
         });
-        Self {
-            pipeline,
-            layout,
-            uniforms,
-            sampler,
-            bind_group: None,
-        }
+        Self { pass, sampler }
     }
 
     pub(crate) fn bind_stream(&mut self, device: &wgpu::Device, stream: &wgpu::TextureView) {
-        self.bind_group = Some(device.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some("present"),
-            layout: &self.layout,
-            entries: &[
-                wgpu::BindGroupEntry {
-                    binding: 0,
-                    resource: self.uniforms.as_entire_binding(),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 1,
-                    resource: wgpu::BindingResource::TextureView(stream),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 2,
-                    resource: wgpu::BindingResource::Sampler(&self.sampler),
-                },
+        self.pass.bind(
+            device,
+            &[
+                wgpu::BindingResource::TextureView(stream),
+                wgpu::BindingResource::Sampler(&self.sampler),
             ],
-        }));
+        );
     }
 
     pub(crate) fn paint(&self, pass: &mut wgpu::RenderPass<'_>) {
-        if let Some(bind_group) = &self.bind_group {
-            pass.set_pipeline(&self.pipeline);
-            pass.set_bind_group(0, bind_group, &[]);
-            pass.draw(0..3, 0..1);
-        }
+        self.pass.paint(pass);
     }
 }
