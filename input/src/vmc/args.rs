@@ -6,6 +6,21 @@ use rosc::OscType;
 
 use super::malformed::MalformedError;
 
+/// The arguments of a VMC pose message (`Root/Pos`, `Bone/Pos`, `Hmd/Pos`, …): the name,
+/// the position `x y z` and the rotation `x y z w`, in Unity's frame.
+pub(crate) fn pose_args(name: &str, position: Vec3, rotation: Quat) -> Vec<OscType> {
+    vec![
+        OscType::String(name.to_owned()),
+        position.x.into(),
+        position.y.into(),
+        position.z.into(),
+        rotation.x.into(),
+        rotation.y.into(),
+        rotation.z.into(),
+        rotation.w.into(),
+    ]
+}
+
 /// Typed access to a message's arguments with VMC's error rules.
 pub(crate) struct Args<'a> {
     pub(crate) address: &'a str,

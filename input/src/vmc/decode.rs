@@ -273,6 +273,7 @@ pub fn decode_message(message: &OscMessage) -> Result<Option<VmcMessage>, Malfor
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::vmc::args::pose_args;
     use rosc::{OscBundle, OscTime, OscType};
 
     fn msg(addr: &str, args: Vec<OscType>) -> OscPacket {
@@ -293,16 +294,11 @@ mod tests {
     fn bone(name: &str) -> OscPacket {
         msg(
             "/VMC/Ext/Bone/Pos",
-            vec![
-                name.into(),
-                f(0.0),
-                f(1.0),
-                f(0.0),
-                f(0.0),
-                f(0.0),
-                f(0.0),
-                f(1.0),
-            ],
+            pose_args(
+                name,
+                Vec3::new(0.0, 1.0, 0.0),
+                Quat::from_xyzw(0.0, 0.0, 0.0, 1.0),
+            ),
         )
     }
 
@@ -315,16 +311,11 @@ mod tests {
 
     #[test]
     fn root_in_both_forms() {
-        let mut args = vec![
-            "root".into(),
-            f(1.0),
-            f(2.0),
-            f(3.0),
-            f(0.0),
-            f(0.0),
-            f(0.0),
-            f(2.0),
-        ];
+        let mut args = pose_args(
+            "root",
+            Vec3::new(1.0, 2.0, 3.0),
+            Quat::from_xyzw(0.0, 0.0, 0.0, 2.0),
+        );
         let short = decode_datagram(&encode(&msg("/VMC/Ext/Root/Pos", args.clone()))).expect("ok");
         let VmcMessage::Root {
             position,
@@ -365,16 +356,11 @@ mod tests {
 
     #[test]
     fn unknown_addresses_and_extra_arguments_are_ignored() {
-        let mut args = vec![
-            "Hips".into(),
-            f(0.0),
-            f(1.0),
-            f(0.0),
-            f(0.0),
-            f(0.0),
-            f(0.0),
-            f(1.0),
-        ];
+        let mut args = pose_args(
+            "Hips",
+            Vec3::new(0.0, 1.0, 0.0),
+            Quat::from_xyzw(0.0, 0.0, 0.0, 1.0),
+        );
         args.push(OscType::String("extra".into()));
         let d = decode_datagram(&encode(&bundle(vec![
             msg("/VMC/Ext/Bone/Pos", args),
@@ -405,16 +391,11 @@ mod tests {
         let int_for_float = msg("/VMC/Ext/T", vec![OscType::Int(3)]);
         let zero_quat = msg(
             "/VMC/Ext/Bone/Pos",
-            vec![
-                "Hips".into(),
-                f(0.0),
-                f(1.0),
-                f(0.0),
-                f(0.0),
-                f(0.0),
-                f(0.0),
-                f(0.0),
-            ],
+            pose_args(
+                "Hips",
+                Vec3::new(0.0, 1.0, 0.0),
+                Quat::from_xyzw(0.0, 0.0, 0.0, 0.0),
+            ),
         );
         let nan = msg("/VMC/Ext/T", vec![f(f32::NAN)]);
         let d = decode_datagram(&encode(&bundle(vec![
@@ -445,16 +426,11 @@ mod tests {
     #[test]
     fn devices_controllers_blend_status() {
         let pose = |s: &str| {
-            vec![
-                s.into(),
-                f(0.1),
-                f(1.5),
-                f(0.2),
-                f(0.0),
-                f(0.0),
-                f(0.0),
-                f(1.0),
-            ]
+            pose_args(
+                s,
+                Vec3::new(0.1, 1.5, 0.2),
+                Quat::from_xyzw(0.0, 0.0, 0.0, 1.0),
+            )
         };
         let d = decode_datagram(&encode(&bundle(vec![
             msg("/VMC/Ext/Hmd/Pos", pose("HMD1")),

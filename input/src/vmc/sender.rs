@@ -6,9 +6,9 @@ use std::net::{SocketAddr, ToSocketAddrs, UdpSocket};
 use pliant_avatar::{HumanoidBone, Pose, RigidTransform, Skeleton};
 use rosc::{OscBundle, OscMessage, OscPacket, OscTime, OscType};
 
-use super::VmcError;
 use super::mirror::{position_to_unity, rotation_to_unity};
 use super::unity_bones::unity_name;
+use super::{VmcError, args};
 
 /// Datagram budget: VMC asks for bundles within about 1500 bytes; stay under 1.4 KB.
 pub const DEFAULT_MAX_DATAGRAM: usize = 1400;
@@ -28,16 +28,7 @@ const IMMEDIATELY: OscTime = OscTime {
 fn pose_args(name: &str, transform: RigidTransform) -> Vec<OscType> {
     let p = position_to_unity(transform.translation);
     let q = rotation_to_unity(transform.rotation);
-    vec![
-        OscType::String(name.to_owned()),
-        p.x.into(),
-        p.y.into(),
-        p.z.into(),
-        q.x.into(),
-        q.y.into(),
-        q.z.into(),
-        q.w.into(),
-    ]
+    args::pose_args(name, p, q)
 }
 
 /// The messages of one performer frame, in order: Root/Pos (14-argument form), one

@@ -2,6 +2,7 @@
 //! analog values and liveness, and the composed body pose.
 
 use super::*;
+use crate::vmc::args::pose_args;
 use rosc::{OscMessage, OscPacket, OscType};
 
 fn datagram(addr: &str, args: Vec<OscType>) -> Vec<u8> {
@@ -10,19 +11,6 @@ fn datagram(addr: &str, args: Vec<OscType>) -> Vec<u8> {
         args,
     }))
     .expect("encodes")
-}
-
-fn pose_args(name: &str, p: Vec3, q: Quat) -> Vec<OscType> {
-    vec![
-        name.into(),
-        p.x.into(),
-        p.y.into(),
-        p.z.into(),
-        q.x.into(),
-        q.y.into(),
-        q.z.into(),
-        q.w.into(),
-    ]
 }
 
 #[test]
