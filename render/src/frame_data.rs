@@ -68,7 +68,7 @@ impl AvatarFrame {
     }
 }
 
-/// The shape of a gift object.
+/// How a gift object is drawn: which mesh, and which texture on it.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum GiftMesh {
     /// A box; `size` is its full extent per axis.

@@ -14,7 +14,7 @@ use serde::{Deserialize, Serialize};
 use crate::error::SimError;
 use crate::ids::GiftId;
 
-/// The shape of a gift, in its own frame (centred on its origin).
+/// The collision shape of a gift body, in its own frame (centred on its origin).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub enum GiftCollider {
     /// A box.

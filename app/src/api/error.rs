@@ -44,7 +44,7 @@ pub struct RequestError {
 }
 
 impl RequestError {
-    /// An error with `status` and `message`; the message is cut to [`MAX_MESSAGE_BYTES`]
+    /// An error with `status` and `message`; the message is cut to `MAX_MESSAGE_BYTES`
     /// (it may quote the request, which must not come back in full).
     pub fn new(status: StatusCode, message: impl Into<String>) -> Self {
         let mut message = message.into();

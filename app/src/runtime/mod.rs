@@ -4,6 +4,14 @@
 //! renderer read the newest [`Snapshot`] through a [`SnapshotCell`] and send [`Command`]s;
 //! nothing here ever waits on a frame.
 //!
+//! The [`Runtime`] handle (owned by the GUI thread or the headless server) starts everything
+//! and holds the channels' far ends. On the sim thread, the sim loop sequences parts that
+//! each own their state: the stage (the performer slots: avatar, input source, IK,
+//! calibration, recording, bodies), the gift director (throw queue, object cap, hits), the
+//! live scene (a §4.2 preset while one plays), the VMC output and the stats publisher (rates,
+//! latency, the snapshot and the API state). [`Command`] and the snapshot types are plain
+//! data that import nothing from the sim thread's parts.
+//!
 //! # Quick start
 //! ```no_run
 //! use pliant_app::runtime::{Command, Runtime, RuntimeOptions};
@@ -28,6 +36,7 @@ mod headless;
 mod latency;
 mod notice;
 mod performer;
+mod recorder;
 mod scene;
 mod sim_loop;
 mod snapshot;

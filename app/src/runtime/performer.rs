@@ -3,8 +3,6 @@
 //! recording, k_stiff from the trigger, expressions, and the sim bodies that follow it (the
 //! avatar, plus its ONEWAY twin in compare mode).
 
-use std::fs::File;
-use std::io::BufWriter;
 use std::path::Path;
 use std::sync::Arc;
 
@@ -14,20 +12,17 @@ use pliant_ik::velocity::VelocityEstimator;
 use pliant_ik::{
     BodySolver, CalibrationError, SolverConfig, TPoseSample, ThreePointTargets, calibrate,
 };
-use pliant_input::recording::frames::{FrameFileHeader, FrameRecorder};
 use pliant_input::{SourceClock, StiffnessMapping, TrackingFrame};
 use pliant_sim::{AvatarConfig, AvatarId, Controller, SimConfig, SimError, World};
 
 use super::expressions::Expressions;
+use super::recorder::{InputRecorder, RecordError};
 use super::snapshot::{AvatarView, SourceView};
 use super::source::{InputSource, Sample, SourceError};
 use crate::settings::SourceSetting;
 
 /// k_stiff range of the paper.
 pub(crate) const K_RANGE: (f32, f32) = (1.0, 9.0);
-
-/// The library error a recorder reports (kept whole, shown after our own sentence).
-type RecorderError = pliant_input::recording::RecordingError;
 
 /// Why a performer's body could not be put in the world.
 #[derive(Debug, thiserror::Error)]
@@ -51,30 +46,6 @@ pub(crate) enum CalibrateError {
     /// The T-pose could not be measured.
     #[error(transparent)]
     Measure(#[from] CalibrationError),
-}
-
-/// Why recording could not start or finish.
-#[derive(Debug, thiserror::Error)]
-pub(crate) enum RecordError {
-    /// The file could not be created.
-    #[error("cannot create {}: {source}", path.display())]
-    Create {
-        /// The file.
-        path: std::path::PathBuf,
-        /// The I/O error.
-        source: std::io::Error,
-    },
-    /// The header could not be written.
-    #[error("cannot record to {}: {source}", path.display())]
-    Start {
-        /// The file.
-        path: std::path::PathBuf,
-        /// The recorder's reason.
-        source: RecorderError,
-    },
-    /// The last frames could not be written.
-    #[error(transparent)]
-    Finish(RecorderError),
 }
 
 /// How a slot is set up, apart from its avatar: what a slot keeps when it gets another
@@ -156,7 +127,7 @@ pub(crate) struct Performer {
     mapping: StiffnessMapping,
     last_frame: Option<TrackingFrame>,
     last_frame_time: f64,
-    recorder: Option<FrameRecorder<BufWriter<File>>>,
+    recorder: InputRecorder,
     /// Source-clock time of the newest sample used.
     pub newest_sample_s: f64,
     packets_window: (f64, u64),
@@ -249,7 +220,7 @@ impl Performer {
             mapping: StiffnessMapping::default(),
             last_frame: None,
             last_frame_time: f64::NEG_INFINITY,
-            recorder: None,
+            recorder: InputRecorder::default(),
             newest_sample_s: 0.0,
             packets_window: (0.0, 0),
             packets_per_s: 0.0,
@@ -382,12 +353,7 @@ impl Performer {
         }
         self.last_frame_time = frame.timestamp;
         self.newest_sample_s = frame.timestamp;
-        if let Some(recorder) = &mut self.recorder
-            && let Err(e) = recorder.record(&frame)
-        {
-            tracing::warn!("recording stopped: {e}");
-            self.recorder = None;
-        }
+        self.recorder.record(&frame);
         self.trigger = frame
             .right
             .trigger
@@ -475,30 +441,12 @@ impl Performer {
 
     /// Starts recording every new input frame to `path`.
     pub(crate) fn start_recording(&mut self, path: &Path) -> Result<(), RecordError> {
-        let file = File::create(path).map_err(|source| RecordError::Create {
-            path: path.to_owned(),
-            source,
-        })?;
-        let header = FrameFileHeader::new(self.source.describe());
-        let recorder = FrameRecorder::new(BufWriter::new(file), &header).map_err(|source| {
-            RecordError::Start {
-                path: path.to_owned(),
-                source,
-            }
-        })?;
-        self.recorder = Some(recorder);
-        Ok(())
+        self.recorder.start(path, self.source.describe())
     }
 
     /// Stops recording; returns the number of frames written.
     pub(crate) fn stop_recording(&mut self) -> Result<u64, RecordError> {
-        match self.recorder.take() {
-            Some(recorder) => recorder
-                .finish()
-                .map(|(_, frames)| frames)
-                .map_err(RecordError::Finish),
-            None => Ok(0),
-        }
+        self.recorder.stop()
     }
 
     /// Reads the simulated poses back after a step.
@@ -533,7 +481,7 @@ impl Performer {
             liveness: self.source.liveness(now_s),
             packets_per_s: self.packets_per_s,
             playback: self.source.playback(),
-            recording: self.recorder.is_some(),
+            recording: self.recorder.is_recording(),
             scale: self.scale,
         };
         let total_mass_kg = self

@@ -1,6 +1,6 @@
 //! The paper's §4.2 scenes played live as presets: the scripted partner in slot 1 faces
 //! the subject in slot 0, who follows either the scene's own script or the performer's
-//! live motion. The scene is the evaluation's [`SceneDriver`] (the same scripts `pliant eval
+//! live motion. The scene is the scenes crate's [`SceneDriver`] (the same scripts `pliant eval
 //! scenes` measures), stepped by the sim thread; while it plays, the scene owns the avatars'
 //! bodies and the usual side-by-side stage is put back when it stops.
 
