@@ -108,8 +108,8 @@ mod tests {
     use glam::Quat;
     use pliant_avatar::{HumanoidBone, PoseVelocity, mannequin};
 
-    /// Implicit PD stability (issue 3): ×1000 gains, a 90° joint target step; the error must
-    /// fall below 1e-3 rad within 0.2 s and never grow back.
+    /// Implicit PD stability of the tracking sim: ×1000 gains, a 90° joint target step; the
+    /// error must fall below 1e-3 rad within 0.2 s and never grow back.
     /// Runs 0.2 s of 90° steps at two joints; returns the per-step error per joint.
     fn ninety_degree_steps(critical: bool) -> Vec<(HumanoidBone, Vec<f32>)> {
         let skeleton = mannequin::skeleton();
@@ -167,8 +167,8 @@ mod tests {
         out
     }
 
-    /// Implicit PD stability (issue 3): ×1000 gains and a 90° target step: the error never
-    /// grows and, critically damped, is below 1e-3 rad after 0.2 s.
+    /// Implicit PD stability of the tracking sim: ×1000 gains and a 90° target step: the
+    /// error never grows and, critically damped, is below 1e-3 rad after 0.2 s.
     #[test]
     fn a_ninety_degree_step_with_thousandfold_gains_settles_without_oscillation() {
         for (bone, errors) in ninety_degree_steps(true) {

@@ -1,5 +1,5 @@
-//! Contact works (issue 3, paper §4.4): cubes hitting the back of the head, and two
-//! avatars' hands pushed together.
+//! Contact works (paper §4.4): cubes hitting the back of the head, and two avatars' hands
+//! pushed together.
 
 mod common;
 
@@ -78,7 +78,7 @@ fn a_heavy_cube_moves_the_head_under_pliant_and_not_under_oneway() {
     );
 }
 
-/// Issue 3: k_stiff 9 at least halves the head's displacement under the 10 kg hit (the
+/// Bracing: k_stiff 9 at least halves the head's displacement under the 10 kg hit (the
 /// braced body, every PD ×9, must hold; it needs a main solver that converges the ×9 chain).
 #[test]
 fn k_stiff_9_at_least_halves_the_heavy_hit() {
@@ -99,8 +99,8 @@ fn k_stiff_9_at_least_halves_the_heavy_hit() {
     assert!(braced.after < 0.02, "the braced head is back within 2 cm");
 }
 
-/// Issue 3's recovery target at k_stiff 1: the head is back within 2 cm of the input pose
-/// 1.5 s after the peak.
+/// Recovery at k_stiff 1: the head is back within 2 cm of the input pose 1.5 s after the
+/// peak.
 #[test]
 fn the_head_recovers_within_2_cm_after_the_heavy_hit() {
     let relaxed = head_hit(Controller::Pliant, 10.0, 1.0);

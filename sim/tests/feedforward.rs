@@ -1,5 +1,6 @@
-//! Feedforward works: with no contact, PLIANT tracks a fast arm motion far better than
-//! PD-WEAK and about as well as PD-STRONG (issue 3).
+//! Feedforward works (paper §3.3, the tracking torques fed into the weak main PDs): with no
+//! contact, PLIANT tracks a fast arm motion far better than PD-WEAK and about as well as
+//! PD-STRONG.
 
 mod common;
 

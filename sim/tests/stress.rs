@@ -1,4 +1,4 @@
-//! Stress (issue 3): 500 random gifts, 0.1–50 kg, up to 30 m/s, over 60 simulated seconds.
+//! Stress: 500 random gifts, 0.1–50 kg, up to 30 m/s, over 60 simulated seconds.
 
 mod common;
 

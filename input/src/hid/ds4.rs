@@ -5,8 +5,9 @@
 //! - Bluetooth full `0x11`, 78 bytes: common struct at byte 3 (L2 = buf\[10\]), CRC-32 at the end.
 //! - Bluetooth minimal `0x01`, 10 bytes: sticks, 3 button bytes, L2 = buf\[8\], R2 = buf\[9\].
 //!
-//! Not in the layout notes, so assumed and marked: the DS4 Bluetooth CRC uses the same seed
-//! (0xA1) and placement as the DualSense's (the references state it for the DualSense only).
+//! Not stated by the public layouts, so assumed and marked: the DS4 Bluetooth CRC uses the
+//! same seed (0xA1) and placement as the DualSense's (the references state it for the
+//! DualSense only).
 
 use super::HidDecodeError;
 use super::gamepad::{

@@ -5,8 +5,9 @@
 //! - Bluetooth full `0x31`, 78 bytes: common struct at byte 2 (L2 = buf\[6\]), CRC-32 at the end.
 //! - Bluetooth simple `0x01`, 10 bytes: sticks, 3 button bytes, L2 = buf\[8\], R2 = buf\[9\].
 //!
-//! Assumed, as the public references do not spell it out: the simple report's three button bytes use the
-//! DualShock 4 arrangement (hat + face, shoulders, PS/touchpad), as SDL treats it.
+//! Assumed, as the public references do not spell it out: the simple report's three button
+//! bytes use the DualShock 4 arrangement (hat + face, shoulders, PS/touchpad), as SDL treats
+//! it.
 
 use super::HidDecodeError;
 use super::gamepad::{

@@ -14,7 +14,7 @@ use crate::frame::TrackerRole;
 /// Automatic rules: the head is the first HMD seen. A controller whose serial contains
 /// "left" or "right" (any case) takes that hand; otherwise, once two controllers have been
 /// seen, the one further along the head's left axis (+X of the head, our world) becomes the
-/// left hand. Assignments stick for the session. Trackers get a role only from `trackers`.
+/// left hand. Assignments stick while the receiver runs. Trackers get a role only from `trackers`.
 #[derive(Clone, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct DeviceRoles {
     /// Serial of the head device.

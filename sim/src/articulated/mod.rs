@@ -13,8 +13,8 @@
 //! The PD law is the one rapier's ForceBased motors use, so both simulations mean the same
 //! thing by a gain: `τ = P(e + h·ω_goal) + D·ω_goal − (hP + D)·ω⁺` (spring at the predicted
 //! pose, target advanced by `h·ω_goal`, damper on the end-of-step velocity). Gyroscopic
-//! torques are left out, as in the main simulation (issue 3: "turn off gyroscopic forces"),
-//! so a torque means the same acceleration in both.
+//! torques are left out, as in the main simulation (its rigid bodies are built with gyroscopic
+//! forces disabled), so a torque means the same acceleration in both.
 
 mod part;
 mod spatial;
