@@ -208,9 +208,6 @@ pub(crate) fn from_vrm1(
     cx: &Context<'_>,
     warnings: &mut Vec<LoadWarning>,
 ) -> Vec<Expression> {
-    let Some(value) = value else {
-        return Vec::new();
-    };
     let Some(parsed) = parse_or_warn::<Vrm1Expressions>(value, VrmPart::Vrm1Expressions, warnings)
     else {
         return Vec::new();
@@ -314,9 +311,6 @@ pub(crate) fn from_vrm0(
     cx: &Context<'_>,
     warnings: &mut Vec<LoadWarning>,
 ) -> Vec<Expression> {
-    let Some(value) = value else {
-        return Vec::new();
-    };
     let Some(parsed) =
         parse_or_warn::<Vrm0BlendShapeMaster>(value, VrmPart::Vrm0BlendShapeMaster, warnings)
     else {

@@ -99,9 +99,7 @@ pub(crate) fn from_vrm1(
     value: Option<&serde_json::Value>,
     warnings: &mut Vec<LoadWarning>,
 ) -> Meta {
-    let m: Vrm1Meta = value
-        .and_then(|v| parse_or_warn(v, VrmPart::Vrm1Meta, warnings))
-        .unwrap_or_default();
+    let m: Vrm1Meta = parse_or_warn(value, VrmPart::Vrm1Meta, warnings).unwrap_or_default();
     Meta {
         name: m.name.unwrap_or_default(),
         authors: m.authors,
@@ -136,9 +134,7 @@ pub(crate) fn from_vrm0(
     value: Option<&serde_json::Value>,
     warnings: &mut Vec<LoadWarning>,
 ) -> Meta {
-    let m: Vrm0Meta = value
-        .and_then(|v| parse_or_warn(v, VrmPart::Vrm0Meta, warnings))
-        .unwrap_or_default();
+    let m: Vrm0Meta = parse_or_warn(value, VrmPart::Vrm0Meta, warnings).unwrap_or_default();
     let allow = |v: &Option<String>| v.as_deref().map(|v| v.eq_ignore_ascii_case("allow"));
     Meta {
         name: m.title.unwrap_or_default(),

@@ -187,8 +187,7 @@ pub(crate) fn from_vrm1(
     node_count: usize,
     warnings: &mut Vec<LoadWarning>,
 ) -> SpringData {
-    let Some(parsed) =
-        value.and_then(|v| parse_or_warn::<Vrm1SpringBone>(v, VrmPart::Vrm1SpringBone, warnings))
+    let Some(parsed) = parse_or_warn::<Vrm1SpringBone>(value, VrmPart::Vrm1SpringBone, warnings)
     else {
         return SpringData::default();
     };
@@ -328,8 +327,8 @@ pub(crate) fn from_vrm0(
     nodes: &[Node],
     warnings: &mut Vec<LoadWarning>,
 ) -> SpringData {
-    let Some(parsed) = value
-        .and_then(|v| parse_or_warn::<Vrm0Secondary>(v, VrmPart::Vrm0SecondaryAnimation, warnings))
+    let Some(parsed) =
+        parse_or_warn::<Vrm0Secondary>(value, VrmPart::Vrm0SecondaryAnimation, warnings)
     else {
         return SpringData::default();
     };

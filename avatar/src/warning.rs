@@ -269,14 +269,14 @@ pub enum LoadWarning {
     },
 }
 
-/// Parses an optional VRM part; a malformed one is skipped (`None`) with a
-/// [`LoadWarning::Malformed`].
+/// Parses an optional VRM part: `None` when the file has none, or (with a
+/// [`LoadWarning::Malformed`]) when it does not parse.
 pub(crate) fn parse_or_warn<'a, T: Deserialize<'a>>(
-    value: &'a serde_json::Value,
+    value: Option<&'a serde_json::Value>,
     part: VrmPart,
     warnings: &mut Vec<LoadWarning>,
 ) -> Option<T> {
-    T::deserialize(value)
+    T::deserialize(value?)
         .map_err(|e| {
             warnings.push(LoadWarning::Malformed {
                 part,
@@ -294,8 +294,11 @@ mod tests {
     fn malformed_parts_keep_their_messages() {
         let mut warnings = Vec::new();
         let value = serde_json::json!(3);
-        let parsed: Option<Vec<u32>> =
-            parse_or_warn(&value, VrmPart::Vrm1Mtoon { material: 2 }, &mut warnings);
+        let parsed: Option<Vec<u32>> = parse_or_warn(
+            Some(&value),
+            VrmPart::Vrm1Mtoon { material: 2 },
+            &mut warnings,
+        );
         assert!(parsed.is_none());
         let text = warnings[0].to_string();
         assert!(

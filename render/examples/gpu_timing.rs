@@ -8,6 +8,8 @@
 
 use std::time::Instant;
 
+mod common;
+
 use glam::{Quat, Vec3, Vec4};
 use pliant_avatar::{Avatar, HumanoidBone};
 use pliant_render::offscreen::{OffscreenRenderer, RenderRequest};
@@ -24,39 +26,22 @@ fn median(mut v: Vec<f64>) -> Option<f64> {
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let mut args = std::env::args().skip(1);
     let frames: usize = args.next().and_then(|a| a.parse().ok()).unwrap_or(200);
-    let (width, height) = args
-        .next()
-        .and_then(|s| {
-            let (w, h) = s.split_once('x')?;
-            Some((w.parse().ok()?, h.parse().ok()?))
-        })
-        .unwrap_or((1920u32, 1080u32));
+    let (width, height) = common::stream_size(args.next());
     let avatar = Avatar::builtin_default()?;
     let mut offscreen = OffscreenRenderer::new(width, height)?;
     let model = offscreen.add_model(&avatar);
+    // The stream frame's floor gifts plus a box falling onto the head.
+    let mut objects = common::floor_gifts();
+    objects.push(GiftObject::new(
+        GiftMesh::Box,
+        Vec3::new(0.0, 1.8, 0.2),
+        Vec3::splat(0.3),
+        Vec4::new(0.3, 0.6, 0.9, 1.0),
+    ));
     let request = RenderRequest {
         width,
         height,
-        objects: vec![
-            GiftObject::new(
-                GiftMesh::TenTonWeight,
-                Vec3::new(0.5, 0.2, 0.2),
-                Vec3::new(0.4, 0.4, 0.27),
-                Vec4::new(0.5, 0.5, 0.53, 1.0),
-            ),
-            GiftObject::new(
-                GiftMesh::Ball,
-                Vec3::new(-0.5, 0.15, 0.3),
-                Vec3::splat(0.3),
-                Vec4::new(0.9, 0.7, 0.2, 1.0),
-            ),
-            GiftObject::new(
-                GiftMesh::Box,
-                Vec3::new(0.0, 1.8, 0.2),
-                Vec3::splat(0.3),
-                Vec4::new(0.3, 0.6, 0.9, 1.0),
-            ),
-        ],
+        objects,
         ..RenderRequest::default()
     };
     let (mut gpu_ms, mut wall_ms, mut cpu_ms) = (Vec::new(), Vec::new(), Vec::new());

@@ -235,13 +235,11 @@ fn apply_vrm0_materials(
     texture_count: usize,
     warnings: &mut Vec<LoadWarning>,
 ) {
-    let Some(props) = value.and_then(|v| {
-        parse_or_warn::<Vec<mtoon::vrm0::Vrm0MaterialProperties>>(
-            v,
-            VrmPart::Vrm0MaterialProperties,
-            warnings,
-        )
-    }) else {
+    let Some(props) = parse_or_warn::<Vec<mtoon::vrm0::Vrm0MaterialProperties>>(
+        value,
+        VrmPart::Vrm0MaterialProperties,
+        warnings,
+    ) else {
         return;
     };
     let offsets = mtoon::vrm0::render_queue_offsets(&props);

@@ -99,7 +99,7 @@ pub(crate) fn from_vrm1(
     material: usize,
     warnings: &mut Vec<LoadWarning>,
 ) -> Option<Mtoon> {
-    let json: MtoonJson = parse_or_warn(value, VrmPart::Vrm1Mtoon { material }, warnings)?;
+    let json: MtoonJson = parse_or_warn(Some(value), VrmPart::Vrm1Mtoon { material }, warnings)?;
     let d = Mtoon::default();
     let mut tex = |info, slot| texture(info, texture_count, slot, warnings);
     Some(Mtoon {
