@@ -21,6 +21,7 @@ mod validate;
 
 use keep_bad::bad_copy_path;
 pub use keep_bad::{LoadOutcome, SettingsProblem};
+pub use validate::validated;
 
 /// Environment variable that overrides the settings file's path (tests, portable installs).
 pub const SETTINGS_PATH_VAR: &str = "PLIANT_SETTINGS";
@@ -452,7 +453,7 @@ impl Settings {
             path: path.to_owned(),
             source,
         })?;
-        let (settings, notices) = settings.validated();
+        let (settings, notices) = validated(settings);
         for notice in notices {
             tracing::warn!("{}: {notice}", path.display());
         }

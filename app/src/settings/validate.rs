@@ -206,57 +206,55 @@ impl Checker {
     }
 }
 
-impl Settings {
-    /// These settings with every number in its range, and a notice for each value that was
-    /// clamped or reset.
-    ///
-    /// # Example
-    /// ```
-    /// let mut settings = pliant_app::settings::Settings::default();
-    /// settings.api.max_count = u32::MAX;
-    /// let (settings, notices) = settings.validated();
-    /// assert_eq!(settings.api.max_count, 1000);
-    /// assert!(notices[0].contains("api.max_count"));
-    /// ```
-    #[must_use]
-    pub fn validated(mut self) -> (Settings, Vec<String>) {
-        let mut c = Checker {
-            notices: Vec::new(),
-        };
-        let d = Settings::default();
-        c.f32(
-            "sim_rate_hz",
-            &mut self.sim_rate_hz,
-            30.0,
-            1000.0,
-            d.sim_rate_hz,
-        );
-        c.int("gifts.count", &mut self.gifts.count, 1, 1000);
-        c.f32(
-            "gifts.interval_s",
-            &mut self.gifts.interval_s,
-            0.0,
-            60.0,
-            d.gifts.interval_s,
-        );
-        c.f32(
-            "gifts.cooldown_s",
-            &mut self.gifts.cooldown_s,
-            0.0,
-            3600.0,
-            d.gifts.cooldown_s,
-        );
-        c.int("gifts.object_cap", &mut self.gifts.object_cap, 1, 1000);
-        c.int("stream.width", &mut self.stream.width, 16, 8192);
-        c.int("stream.height", &mut self.stream.height, 16, 8192);
-        // User items are range-checked when added to the catalogue (an error notice each).
-        c.api(&mut self.api);
-        c.avatar("avatar", &mut self.avatar);
-        if let Some(second) = self.second_avatar.as_mut() {
-            c.avatar("second_avatar", second);
-        }
-        (self, c.notices)
+/// `settings` with every number in its range, and a notice for each value that was
+/// clamped or reset.
+///
+/// # Example
+/// ```
+/// let mut settings = pliant_app::settings::Settings::default();
+/// settings.api.max_count = u32::MAX;
+/// let (settings, notices) = pliant_app::settings::validated(settings);
+/// assert_eq!(settings.api.max_count, 1000);
+/// assert!(notices[0].contains("api.max_count"));
+/// ```
+#[must_use]
+pub fn validated(mut settings: Settings) -> (Settings, Vec<String>) {
+    let mut c = Checker {
+        notices: Vec::new(),
+    };
+    let d = Settings::default();
+    c.f32(
+        "sim_rate_hz",
+        &mut settings.sim_rate_hz,
+        30.0,
+        1000.0,
+        d.sim_rate_hz,
+    );
+    c.int("gifts.count", &mut settings.gifts.count, 1, 1000);
+    c.f32(
+        "gifts.interval_s",
+        &mut settings.gifts.interval_s,
+        0.0,
+        60.0,
+        d.gifts.interval_s,
+    );
+    c.f32(
+        "gifts.cooldown_s",
+        &mut settings.gifts.cooldown_s,
+        0.0,
+        3600.0,
+        d.gifts.cooldown_s,
+    );
+    c.int("gifts.object_cap", &mut settings.gifts.object_cap, 1, 1000);
+    c.int("stream.width", &mut settings.stream.width, 16, 8192);
+    c.int("stream.height", &mut settings.stream.height, 16, 8192);
+    // User items are range-checked when added to the catalogue (an error notice each).
+    c.api(&mut settings.api);
+    c.avatar("avatar", &mut settings.avatar);
+    if let Some(second) = settings.second_avatar.as_mut() {
+        c.avatar("second_avatar", second);
     }
+    (settings, c.notices)
 }
 
 #[cfg(test)]
@@ -265,7 +263,7 @@ mod tests {
 
     #[test]
     fn defaults_need_no_change_and_absurd_values_are_clamped() {
-        let (_, notices) = Settings::default().validated();
+        let (_, notices) = validated(Settings::default());
         assert!(notices.is_empty(), "{notices:?}");
         let mut s = Settings::default();
         s.api.max_count = u32::MAX;
@@ -274,7 +272,7 @@ mod tests {
         s.sim_rate_hz = f32::NAN;
         s.avatar.sim.k_stiff = 1e30;
         s.api.request_rate.per_second = f32::INFINITY;
-        let (s, notices) = s.validated();
+        let (s, notices) = validated(s);
         assert_eq!(s.api.max_count, 1000);
         assert_eq!(s.gifts.object_cap, 1000);
         assert_eq!(s.api.max_body_bytes, 1 << 20);

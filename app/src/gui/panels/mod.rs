@@ -49,6 +49,13 @@ pub struct PanelCx<'a> {
 }
 
 impl PanelCx<'_> {
+    /// Asks for the settings to be saved when this frame sent anything.
+    pub(crate) fn send_if_changed(&mut self) {
+        if self.out.iter().any(|c| matches!(c, UiCommand::Runtime(_))) {
+            self.out.push(UiCommand::SaveSettings);
+        }
+    }
+
     /// Queues a request.
     pub fn send(&mut self, command: impl Into<UiCommand>) {
         self.out.push(command.into());

@@ -4,7 +4,6 @@
 use pliant_sim::{Controller, RootGains};
 
 use super::{PanelCx, method_label, slot_title};
-use crate::gui::command::UiCommand;
 use crate::runtime::{Command, FallingObject};
 
 /// The Physics panel.
@@ -162,13 +161,4 @@ fn slot_ui(ui: &mut egui::Ui, cx: &mut PanelCx<'_>, slot: usize) {
         cx.send(command);
     }
     cx.send_if_changed();
-}
-
-impl PanelCx<'_> {
-    /// Asks for the settings to be saved when this frame sent anything.
-    fn send_if_changed(&mut self) {
-        if self.out.iter().any(|c| matches!(c, UiCommand::Runtime(_))) {
-            self.out.push(UiCommand::SaveSettings);
-        }
-    }
 }
