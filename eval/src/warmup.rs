@@ -6,8 +6,9 @@
 //! coming step.
 
 use pliant_avatar::{Pose, PoseVelocity};
-use pliant_sim::{AvatarId, Controller, World};
+use pliant_sim::{AvatarConfig, AvatarId, Controller, SimConfig, World, WorldConfig};
 
+use crate::avatar_ref::EvalAvatar;
 use crate::error::EvalError;
 
 /// Seconds the avatars are held kinematically at the start pose (ONEWAY) so that the body
@@ -51,6 +52,41 @@ pub fn warm_up(world: &mut World, starts: &[Start<'_>], hold_s: f64) -> Result<f
         world.step();
     }
     Ok(world.time())
+}
+
+/// The setup of a one-avatar evaluation (tracking, hit): a fresh world, `avatar` added with
+/// `sim` at `k_stiff`, warmed up in `pose` ([`warm_up`]) and switched to `controller`.
+/// Returns the world, the avatar and the world time at which the warm-up ended.
+pub fn lone_avatar(
+    world_config: &WorldConfig,
+    avatar: EvalAvatar<'_>,
+    sim: &SimConfig,
+    k_stiff: f32,
+    start: (&Pose, Controller),
+    hold_s: f64,
+) -> Result<(World, AvatarId, f64), EvalError> {
+    let mut world = World::new(world_config.clone());
+    let id = world.add_avatar(
+        avatar.skeleton,
+        avatar.vertices_by_bone,
+        AvatarConfig {
+            controller: Controller::Oneway,
+            sim: sim.clone(),
+            start_hips_position: None,
+        },
+    )?;
+    world.set_k_stiff(id, k_stiff)?;
+    let (pose, controller) = start;
+    let origin = warm_up(
+        &mut world,
+        &[Start {
+            id,
+            pose,
+            controller,
+        }],
+        hold_s,
+    )?;
+    Ok((world, id, origin))
 }
 
 /// The number of physics steps in `seconds` (at least one when positive).

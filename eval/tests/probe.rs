@@ -1,8 +1,8 @@
 //! `pliant probe bvh` on the shared CMU walk (subject 131, trial 01): the report's shape, the
 //! detected and an explicit unit scale, and the JSON keys.
 
-use pliant_testkit::shared_file;
 use pliant_eval::probe;
+use pliant_testkit::shared_file;
 
 const FILE: &str = "mocap/cmu_131_01_start_walk_stop.bvh";
 

@@ -223,10 +223,8 @@ impl SceneDriver {
             } => {
                 let wrist = |id: AvatarId, bone: &HumanoidBone| -> Result<Vec3, SceneError> {
                     world
-                        .body_poses(id)?
-                        .into_iter()
-                        .find(|(b, _)| b == bone)
-                        .map(|(_, p)| p.translation)
+                        .body_pose(id, *bone)
+                        .map(|p| p.translation)
                         .ok_or(SceneError::MissingBone(*bone))
                 };
                 let gap = (wrist(subject, subject_hand)? - wrist(partner, partner_hand)?).length();

@@ -1,14 +1,15 @@
 //! One hit run: warm up in the static pose, launch the cube, record every physics step.
 
 use glam::Vec3;
-use pliant_avatar::{HumanoidBone, PoseVelocity, RigidTransform};
+use pliant_avatar::{HumanoidBone, PoseVelocity};
 use pliant_ik::{BodySolver, SolverConfig};
 use pliant_sim::body::PartShape;
-use pliant_sim::{AvatarConfig, AvatarId, Controller, GiftSpec, World};
+use pliant_sim::{Controller, GiftSpec};
 
 use super::{HitOptions, HitRun};
+use crate::body::{bone_pose, shape_centre};
 use crate::error::EvalError;
-use crate::warmup::{self, Start};
+use crate::warmup;
 
 /// Head displacement below which the head counts as recovered, m.
 const RECOVERED_M: f64 = 0.02;
@@ -38,14 +39,6 @@ pub struct HitTrace {
     pub summary: HitRun,
 }
 
-/// The centre of a part's collision shape in its bone frame.
-pub fn shape_centre(shape: &PartShape) -> Vec3 {
-    match *shape {
-        PartShape::RoundCone { a, b, .. } => 0.5 * (a + b),
-        PartShape::Ellipsoid { center, .. } | PartShape::Box { center, .. } => center,
-    }
-}
-
 /// How far a shape reaches from its centre along `direction` (bone frame ≈ world at rest).
 fn shape_extent(shape: &PartShape, direction: Vec3) -> f32 {
     match *shape {
@@ -60,15 +53,6 @@ fn shape_extent(shape: &PartShape, direction: Vec3) -> f32 {
     }
 }
 
-fn body_of(world: &World, id: AvatarId, bone: HumanoidBone) -> Result<RigidTransform, EvalError> {
-    world
-        .body_poses(id)?
-        .into_iter()
-        .find(|(b, _)| *b == bone)
-        .map(|(_, p)| p)
-        .ok_or(EvalError::MissingBone(bone))
-}
-
 /// Runs one method × mass × k_stiff.
 pub fn record(
     options: &HitOptions<'_>,
@@ -77,27 +61,15 @@ pub fn record(
     k_stiff: f32,
 ) -> Result<HitTrace, EvalError> {
     let skeleton = options.avatar.skeleton;
-    let mut world = World::new(options.world.clone());
-    let id = world.add_avatar(
-        skeleton,
-        options.avatar.vertices_by_bone,
-        AvatarConfig {
-            controller: Controller::Oneway,
-            sim: options.sim.clone(),
-            start_hips_position: None,
-        },
-    )?;
-    world.set_k_stiff(id, k_stiff)?;
     let pose = BodySolver::new(skeleton, SolverConfig::default())
         .solve(0.0, &pliant_ik::motions::neutral_targets(skeleton))
         .pose;
-    warmup::warm_up(
-        &mut world,
-        &[Start {
-            id,
-            pose: &pose,
-            controller: method,
-        }],
+    let (mut world, id, _) = warmup::lone_avatar(
+        &options.world,
+        options.avatar,
+        &options.sim,
+        k_stiff,
+        (&pose, method),
         options.warm_up_s,
     )?;
     let shapes = world.body_shapes(id)?;
@@ -114,7 +86,7 @@ pub fn record(
         .find_map(|&b| shape_of(b).map(|s| (b, s)))
         .ok_or(EvalError::MissingBone(options.target.bones()[0]))?;
     let direction = options.target.direction();
-    let aim = body_of(&world, id, aim_bone)?.transform_point(shape_centre(&aim_shape));
+    let aim = bone_pose(&world, id, aim_bone)?.transform_point(shape_centre(&aim_shape));
     let half_edge = 0.5 * options.cube_edge_m;
     let launch = aim - direction * (shape_extent(&aim_shape, direction) + half_edge + LAUNCH_GAP_M);
     let _ = world.drain_hit_events();
@@ -140,7 +112,7 @@ pub fn record(
         {
             impact = Some(((hit.time_s - launched_at).max(0.0), hit.bone));
         }
-        let head = body_of(&world, id, HumanoidBone::Head)?.transform_point(head_centre);
+        let head = bone_pose(&world, id, HumanoidBone::Head)?.transform_point(head_centre);
         let cube_v = world
             .gifts()
             .into_iter()

@@ -7,7 +7,7 @@ use glam::Vec3;
 use pliant_sim::{AvatarConfig, Controller, GiftCollider, GiftSpec, World};
 use serde_json::json;
 
-use super::cases::{Verdict, fields};
+use super::verdict::{Verdict, fields};
 use super::{MatrixCase, MatrixOptions};
 use crate::avatar_ref::EvalAvatar;
 use crate::error::EvalError;

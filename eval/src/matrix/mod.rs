@@ -11,6 +11,7 @@ mod avatars;
 mod barrage;
 mod cases;
 mod picture;
+mod verdict;
 
 use std::fmt;
 use std::path::PathBuf;

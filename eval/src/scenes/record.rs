@@ -3,8 +3,7 @@
 //! interpenetration between the avatars and each probe's displacement from its input pose.
 
 use glam::Vec3;
-use pliant_avatar::{HumanoidBone, Pose, PoseVelocity, RigidTransform, Skeleton};
-use pliant_sim::body::PartShape;
+use pliant_avatar::{HumanoidBone, Pose, PoseVelocity, Skeleton};
 use pliant_sim::{AvatarConfig, AvatarId, Controller, GiftInfo, World};
 
 use pliant_scenes::{
@@ -13,6 +12,7 @@ use pliant_scenes::{
 };
 
 use super::{ProbeResult, SceneRun, ScenesOptions};
+use crate::body::{bone_pose, shape_centre};
 use crate::error::EvalError;
 use crate::warmup::{self, Start};
 
@@ -52,32 +52,11 @@ pub struct SceneTrace {
     pub summary: SceneRun,
 }
 
-/// The centre of a part's collision shape in its bone frame.
-fn shape_centre(shape: &PartShape) -> Vec3 {
-    match *shape {
-        PartShape::RoundCone { a, b, .. } => 0.5 * (a + b),
-        PartShape::Ellipsoid { center, .. } | PartShape::Box { center, .. } => center,
-    }
-}
-
 /// A probed point: which avatar, which bone, and where on it (bone frame).
 struct ProbePoint {
     role: Role,
     bone: HumanoidBone,
     centre_in_bone: Vec3,
-}
-
-fn bone_world(
-    world: &World,
-    id: AvatarId,
-    bone: HumanoidBone,
-) -> Result<RigidTransform, EvalError> {
-    world
-        .body_poses(id)?
-        .into_iter()
-        .find(|(b, _)| *b == bone)
-        .map(|(_, p)| p)
-        .ok_or(EvalError::MissingBone(bone))
 }
 
 /// Runs one script headless.
@@ -168,7 +147,7 @@ pub fn record(script: &SceneScript, options: &ScenesOptions<'_>) -> Result<Scene
                 .ok_or(EvalError::InvalidOption("no input yet".into()))?;
             let wanted = skeletons[p.role.index()].world_transforms(&input)[p.bone.index()]
                 .transform_point(p.centre_in_bone);
-            let got = bone_world(&world, id, p.bone)?.transform_point(p.centre_in_bone);
+            let got = bone_pose(&world, id, p.bone)?.transform_point(p.centre_in_bone);
             probe_disp_m.push(f64::from((got - wanted).length()));
         }
         let deepest = world.deepest_contact_between(subject, partner);

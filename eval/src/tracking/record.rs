@@ -6,14 +6,15 @@ use glam::{EulerRot, Quat};
 use pliant_avatar::{HumanoidBone, Pose, Skeleton};
 use pliant_ik::BodySolver;
 use pliant_ik::motions::Sweep;
-use pliant_sim::{AvatarConfig, Controller, World};
+use pliant_sim::Controller;
 use serde::Serialize;
 
 use super::metrics::{self, HandSample, MotionWindow};
 use super::{JointPeak, MethodTracking, TrackingOptions};
+use crate::body::bone_pose;
 use crate::csv;
 use crate::error::EvalError;
-use crate::warmup::{self, Start};
+use crate::warmup;
 
 /// The joints Fig. 8 shows.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
@@ -116,27 +117,15 @@ pub fn record(
             return Err(EvalError::MissingBone(bone));
         }
     }
-    let mut world = World::new(options.world.clone());
-    let id = world.add_avatar(
-        skeleton,
-        options.avatar.vertices_by_bone,
-        AvatarConfig {
-            controller: Controller::Oneway,
-            sim: options.sim.clone(),
-            start_hips_position: None,
-        },
-    )?;
-    world.set_k_stiff(id, options.k_stiff)?;
     let start = BodySolver::new(skeleton, options.solver)
         .solve(0.0, &sweep.targets(skeleton, 0.0))
         .pose;
-    let origin = warmup::warm_up(
-        &mut world,
-        &[Start {
-            id,
-            pose: &start,
-            controller: method,
-        }],
+    let (mut world, id, origin) = warmup::lone_avatar(
+        &options.world,
+        options.avatar,
+        &options.sim,
+        options.k_stiff,
+        (&start, method),
         options.warm_up_s,
     )?;
     // The input solver runs at the input rate and feeds the simulation; the reference
@@ -157,12 +146,7 @@ pub fn record(
         let t = k as f64 * dt;
         let reference = reference_solver.solve(t, &sweep.targets(skeleton, t)).pose;
         let simulated = world.simulated_pose(id)?;
-        let hand_sim = world
-            .body_poses(id)?
-            .into_iter()
-            .find(|(b, _)| *b == HumanoidBone::RightHand)
-            .map(|(_, p)| p.translation)
-            .ok_or(EvalError::MissingBone(HumanoidBone::RightHand))?;
+        let hand_sim = bone_pose(&world, id, HumanoidBone::RightHand)?.translation;
         run.hands.push(HandSample {
             t,
             hand_sim,

@@ -1,0 +1,29 @@
+//! Where an evaluation measures a simulated bone: its collision shape's centre and the
+//! bone's world transform after the last step.
+
+use glam::Vec3;
+use pliant_avatar::{HumanoidBone, RigidTransform};
+use pliant_sim::body::PartShape;
+use pliant_sim::{AvatarId, World};
+
+use crate::error::EvalError;
+
+/// The centre of a part's collision shape in its bone frame.
+pub fn shape_centre(shape: &PartShape) -> Vec3 {
+    match *shape {
+        PartShape::RoundCone { a, b, .. } => 0.5 * (a + b),
+        PartShape::Ellipsoid { center, .. } | PartShape::Box { center, .. } => center,
+    }
+}
+
+/// The world transform of `bone` after the last step ([`World::body_pose`]); an error
+/// names the bone when the avatar has no body for it.
+pub fn bone_pose(
+    world: &World,
+    id: AvatarId,
+    bone: HumanoidBone,
+) -> Result<RigidTransform, EvalError> {
+    world
+        .body_pose(id, bone)
+        .ok_or(EvalError::MissingBone(bone))
+}
