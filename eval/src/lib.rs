@@ -20,6 +20,7 @@
 
 mod avatar_ref;
 pub mod bench;
+mod body;
 mod csv;
 mod error;
 pub mod hit;
@@ -29,6 +30,7 @@ pub mod matrix;
 mod method;
 mod plot;
 pub mod probe;
+pub mod report;
 pub mod scenes;
 pub mod tracking;
 mod warmup;

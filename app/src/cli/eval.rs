@@ -2,7 +2,7 @@
 
 use std::path::PathBuf;
 
-use pliant_eval::{EvalAvatar, InputTiming, Methods, hit, matrix, scenes, tracking};
+use pliant_eval::{EvalAvatar, InputTiming, Methods, hit, matrix, report, scenes, tracking};
 use pliant_sim::SimConfig;
 
 use super::inspect::load_avatar_arg;
@@ -85,6 +85,17 @@ pub enum EvalWhich {
         /// Output folder, JSON, `--paper`.
         #[command(flatten)]
         output: EvalOutputArgs,
+    },
+    /// Every figure, table and summary the documentation shows, rewritten into one folder:
+    /// the tracking sweep, the hit test (10 and 1 kg, k_stiff 1 and 9) and the pull,
+    /// brush-away and hug scenes, on the built-in avatar.
+    Report {
+        /// Folder for the JSON, CSV and PNG files (created if missing).
+        #[arg(long)]
+        out: PathBuf,
+        /// Print JSON instead of text.
+        #[arg(long)]
+        json: bool,
     },
 }
 
@@ -193,6 +204,13 @@ pub fn run(args: &EvalArgs) -> Result<(), CliError> {
             avatar,
             output,
         } => run_scenes(scene, avatar, output),
+        EvalWhich::Report { out, json } => {
+            let avatar = load_avatar_arg("default").map_err(CliError::unusable)?;
+            let vertices = avatar.rest_vertices_by_bone();
+            let eval_avatar = EvalAvatar::new(&avatar.skeleton, Some(vertices.as_slice()));
+            let report = report::run(eval_avatar, &avatar, out).map_err(CliError::usage)?;
+            print_report(&report, *json)
+        }
     }
 }
 
