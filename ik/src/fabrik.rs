@@ -133,27 +133,17 @@ pub fn solve(
     };
 
     let total: f32 = lengths[..segments].iter().sum();
-    if (target - root).length() >= total {
+    let out_of_reach = (target - root).length() >= total;
+    if out_of_reach {
         // Out of reach: the classic FABRIK answer is the chain stretched toward the target
         // (then bent only as far as the limits demand); iterating cannot do better.
         let toward = unit_or(target - root, rest_in_world[0]);
         for (i, length) in lengths.iter().enumerate().take(segments) {
             chain.positions[i + 1] = chain.positions[i] + toward * *length;
         }
-        reach_from_root(
-            chain.positions,
-            &lengths,
-            &rest_in_world,
-            segments,
-            root,
-            &cone,
-        );
-        return Ok(FabrikOutcome {
-            iterations: 0,
-            tip_error: (chain.positions[joints - 1] - target).length(),
-        });
     }
-    // Make the initial guess respect the limits, so the result does even with 0 iterations.
+    // Make the chain (stretched, or the initial guess) respect the limits, so the result
+    // does even with 0 iterations.
     reach_from_root(
         chain.positions,
         &lengths,
@@ -162,6 +152,12 @@ pub fn solve(
         root,
         &cone,
     );
+    if out_of_reach {
+        return Ok(FabrikOutcome {
+            iterations: 0,
+            tip_error: (chain.positions[joints - 1] - target).length(),
+        });
+    }
     let mut iterations = 0;
     while iterations < settings.max_iterations
         && (chain.positions[joints - 1] - target).length() > settings.tolerance

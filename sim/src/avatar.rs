@@ -397,6 +397,15 @@ impl AvatarSim {
         &self.end_pose
     }
 
+    /// Every simulated bone with its transform after the last step.
+    pub fn bone_transforms(&self) -> impl Iterator<Item = (HumanoidBone, RigidTransform)> + '_ {
+        self.model
+            .parts()
+            .iter()
+            .zip(&self.current)
+            .map(|(p, t)| (p.bone, *t))
+    }
+
     /// Part transforms between the last two steps (`alpha` 0 = previous, 1 = current).
     pub fn interpolated(&self, alpha: f32) -> Vec<RigidTransform> {
         let a = alpha.clamp(0.0, 1.0);

@@ -373,26 +373,18 @@ impl World {
         &self,
         id: AvatarId,
     ) -> Result<Vec<(HumanoidBone, RigidTransform)>, SimError> {
-        let a = self.avatar(id)?;
-        Ok(a.model
-            .parts()
-            .iter()
-            .zip(&a.current)
-            .map(|(p, t)| (p.bone, *t))
-            .collect())
+        Ok(self.avatar(id)?.bone_transforms().collect())
     }
 
     /// World transform of one simulated bone after the last step (at the bone's joint,
     /// rotated as the bone), or `None` when the avatar is unknown or the bone has no body
     /// (fingers, toes).
     pub fn body_pose(&self, id: AvatarId, bone: HumanoidBone) -> Option<RigidTransform> {
-        let a = self.avatar(id).ok()?;
-        a.model
-            .parts()
-            .iter()
-            .zip(&a.current)
-            .find(|(p, _)| p.bone == bone)
-            .map(|(_, t)| *t)
+        self.avatar(id)
+            .ok()?
+            .bone_transforms()
+            .find(|(b, _)| *b == bone)
+            .map(|(_, t)| t)
     }
 
     /// Like [`World::body_poses`] but blended between the last two steps by
