@@ -90,7 +90,7 @@ pub(crate) fn orders_from_picks(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::api::GiftCatalogue;
+    use crate::api::catalogue::GiftCatalogue;
 
     #[test]
     fn picks_group_into_staggered_orders() {

@@ -266,7 +266,8 @@ impl HitPublisher {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::api::{GiftCatalogue, ThrowFrom, ThrowOrder};
+    use crate::api::catalogue::{GiftCatalogue, ThrowFrom};
+    use crate::api::command::ThrowOrder;
 
     #[test]
     fn drained_gifts_are_stamped_on_publish() {

@@ -417,13 +417,14 @@ mod tests {
             .enable_all()
             .build()
             .expect("runtime");
-        let catalogue = crate::api::GiftCatalogue::builtin().expect("builtins");
+        let catalogue = crate::api::catalogue::GiftCatalogue::builtin().expect("builtins");
         let guid = catalogue.items()[0].guid.clone();
-        let (handles, _runtime_end) = crate::api::ApiHandles::link(catalogue.into_shared(), 1024);
-        let config = crate::api::ApiConfig {
-            request_rate: crate::api::RateLimit::OFF,
-            command_rate: crate::api::RateLimit::OFF,
-            ..crate::api::ApiConfig::ephemeral()
+        let (handles, _runtime_end) =
+            crate::api::link::ApiHandles::link(catalogue.into_shared(), 1024);
+        let config = crate::api::config::ApiConfig {
+            request_rate: crate::api::config::RateLimit::OFF,
+            command_rate: crate::api::config::RateLimit::OFF,
+            ..crate::api::config::ApiConfig::ephemeral()
         };
         let desk = Desk::new(config, handles, None, runtime.handle().clone());
         let client = IpAddr::from([127, 0, 0, 1]);
