@@ -70,7 +70,7 @@ impl<'a> HitOptions<'a> {
     }
 }
 
-/// One run's numbers (the JSON fields).
+/// One run's numbers (its `--json` fields).
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct HitRun {
     /// The controller.

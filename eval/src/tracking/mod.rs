@@ -69,7 +69,7 @@ impl<'a> TrackingOptions<'a> {
     }
 }
 
-/// The summary of one controller (the JSON fields).
+/// The summary of one controller (its `--json` fields).
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct MethodTracking {
     /// The controller.
