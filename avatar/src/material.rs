@@ -79,20 +79,22 @@ pub(crate) fn read_materials(root: &json::Root) -> Result<Vec<Material>, LoadErr
         .enumerate()
         .map(|(i, m)| {
             let pbr = &m.pbr_metallic_roughness;
-            let base_color_texture = pbr
-                .base_color_texture
-                .as_ref()
-                .map(|t| {
-                    texture_ref(
-                        root,
-                        t.index,
-                        t.tex_coord,
-                        1.0,
-                        t.extensions.as_ref(),
-                        || format!("material {i} baseColorTexture"),
-                    )
-                })
-                .transpose()?;
+            // A colour slot: no scale, maybe a KHR_texture_transform.
+            let color_slot = |t: &Option<json::texture::Info>, slot: &str| {
+                t.as_ref()
+                    .map(|t| {
+                        texture_ref(
+                            root,
+                            t.index,
+                            t.tex_coord,
+                            1.0,
+                            t.extensions.as_ref(),
+                            || format!("material {i} {slot}"),
+                        )
+                    })
+                    .transpose()
+            };
+            let base_color_texture = color_slot(&pbr.base_color_texture, "baseColorTexture")?;
             let normal_texture = m
                 .normal_texture
                 .as_ref()
@@ -102,20 +104,7 @@ pub(crate) fn read_materials(root: &json::Root) -> Result<Vec<Material>, LoadErr
                     })
                 })
                 .transpose()?;
-            let emissive_texture = m
-                .emissive_texture
-                .as_ref()
-                .map(|t| {
-                    texture_ref(
-                        root,
-                        t.index,
-                        t.tex_coord,
-                        1.0,
-                        t.extensions.as_ref(),
-                        || format!("material {i} emissiveTexture"),
-                    )
-                })
-                .transpose()?;
+            let emissive_texture = color_slot(&m.emissive_texture, "emissiveTexture")?;
             let ext = m.extensions.as_ref();
             let strength = ext
                 .and_then(|e| e.emissive_strength.as_ref())
