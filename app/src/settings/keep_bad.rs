@@ -3,7 +3,7 @@
 
 use std::path::{Path, PathBuf};
 
-use super::Settings;
+use super::schema::Settings;
 
 /// What [`Settings::load_keeping_bad`] found.
 #[derive(Debug)]

@@ -5,7 +5,7 @@
 
 use pliant_sim::{GainRule, RootGains, SimConfig};
 
-use super::{AvatarSettings, Settings};
+use super::schema::{AvatarSettings, Settings};
 use crate::api::{ApiConfig, RateLimit};
 
 /// Collects clamped values and what was changed.
