@@ -12,6 +12,7 @@ use pliant_avatar::HumanoidBone;
 
 use super::command::{FilePurpose, UiCommand};
 use super::jobs::{JobResult, Jobs};
+use super::options::GuiOptions;
 use super::panels::{
     AvatarPanel, GiftsPanel, InputPanel, LogPanel, OutputPanel, PanelCx, PhysicsPanel, ScenesPanel,
     StatsPanel,
@@ -22,7 +23,7 @@ use super::stream_window::StreamWindow;
 use super::tab::Tab;
 use super::top_bar::top_bar_ui;
 use super::view3d::{self, SceneView, ViewResources};
-use super::{GuiOptions, camera_control, hotkeys};
+use super::{camera_control, hotkeys};
 use crate::api::ThrowOrder;
 use crate::feedback::HitFeedback;
 use crate::runtime::{Command, Notice, Runtime, RuntimeOptions, Snapshot, load_avatar};

@@ -3,7 +3,7 @@
 
 use std::path::PathBuf;
 
-use super::GuiOptions;
+use super::options::GuiOptions;
 use crate::settings::{Settings, SettingsProblem};
 
 /// The settings a run starts with, and what the user must be told about them.

@@ -3,7 +3,7 @@
 
 use std::path::PathBuf;
 
-use super::{PanelCx, slot_title};
+use super::context::{PanelCx, slot_title};
 use crate::gui::command::{FilePurpose, UiCommand};
 use crate::runtime::Command;
 

@@ -1,7 +1,7 @@
 //! Hit feedback controls (sound volume, per-item sound files, rumble strength) and the top
 //! bar's contact indicator.
 
-use super::{PanelCx, slot_title};
+use super::context::{PanelCx, slot_title};
 use crate::feedback::Contact;
 use crate::gui::command::{FilePurpose, UiCommand};
 

@@ -4,7 +4,7 @@
 
 use std::path::PathBuf;
 
-use super::PanelCx;
+use super::context::PanelCx;
 use crate::api::{ThrowFrom, UserItemSpec};
 use crate::gui::command::{FilePurpose, UiCommand};
 use crate::runtime::Command;

@@ -7,7 +7,7 @@ use pliant_ik::motions::Motion;
 use pliant_input::hid::{HidDeviceInfo, HidSource, HidStatus, list_devices};
 use pliant_input::{Liveness, SourceClock};
 
-use super::{PanelCx, slot_title};
+use super::context::{PanelCx, slot_title};
 use crate::gui::command::{FilePurpose, UiCommand};
 use crate::runtime::{Command, Playback};
 use crate::settings::SourceSetting;

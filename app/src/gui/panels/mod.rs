@@ -2,6 +2,7 @@
 //! draws it and pushes [`UiCommand`]s; none changes the simulation directly.
 
 mod avatar;
+mod context;
 mod feedback;
 mod gifts;
 mod input;
@@ -12,6 +13,7 @@ mod scenes;
 mod stats;
 
 pub use avatar::AvatarPanel;
+pub use context::{PanelCx, method_label, slot_title};
 pub use feedback::{contact_indicator_ui, feedback_ui};
 pub use gifts::GiftsPanel;
 pub use input::InputPanel;
@@ -20,80 +22,3 @@ pub use output::OutputPanel;
 pub use physics::{PhysicsPanel, controller_selector};
 pub use scenes::{ScenesPanel, preset_label};
 pub use stats::StatsPanel;
-
-use crate::api::ApiServer;
-use crate::api::SharedCatalogue;
-use crate::runtime::Snapshot;
-use crate::settings::Settings;
-
-use super::command::UiCommand;
-
-/// What a panel may read and where it sends its requests.
-pub struct PanelCx<'a> {
-    /// The settings (panels edit them; the app saves them).
-    pub settings: &'a mut Settings,
-    /// The newest snapshot.
-    pub snapshot: Option<&'a Snapshot>,
-    /// Requests to run at the end of the frame.
-    pub out: &'a mut Vec<UiCommand>,
-    /// The gift API, if it runs.
-    pub api: Option<&'a ApiServer>,
-    /// Why the API does not run.
-    pub api_error: Option<&'a str>,
-    /// The gift catalogue.
-    pub catalogue: &'a SharedCatalogue,
-    /// The last avatar load error per slot.
-    pub load_errors: &'a [Option<String>; 2],
-    /// Slots being loaded.
-    pub loading: &'a [bool; 2],
-}
-
-impl PanelCx<'_> {
-    /// Asks for the settings to be saved when this frame sent anything.
-    pub(crate) fn send_if_changed(&mut self) {
-        if self.out.iter().any(|c| matches!(c, UiCommand::Runtime(_))) {
-            self.out.push(UiCommand::SaveSettings);
-        }
-    }
-
-    /// Queues a request.
-    pub fn send(&mut self, command: impl Into<UiCommand>) {
-        self.out.push(command.into());
-    }
-
-    /// The main (non-twin) avatar view of a slot.
-    pub fn avatar_view(&self, slot: usize) -> Option<&crate::runtime::AvatarView> {
-        self.snapshot?
-            .avatars
-            .iter()
-            .find(|a| a.slot == slot && !a.twin)
-    }
-
-    /// How many performer slots are in use.
-    pub fn slots(&self) -> usize {
-        if self.settings.second_avatar.is_some() {
-            2
-        } else {
-            1
-        }
-    }
-}
-
-/// "First performer" / "Second performer".
-pub fn slot_title(slot: usize) -> &'static str {
-    if slot == 0 {
-        "First performer"
-    } else {
-        "Second performer"
-    }
-}
-
-/// The controller's name as the paper writes it.
-pub fn method_label(controller: pliant_sim::Controller) -> &'static str {
-    match controller {
-        pliant_sim::Controller::Oneway => "ONEWAY",
-        pliant_sim::Controller::PdWeak => "PD-WEAK",
-        pliant_sim::Controller::PdStrong => "PD-STRONG",
-        pliant_sim::Controller::Pliant => "PLIANT",
-    }
-}

@@ -1,7 +1,7 @@
 //! Output panel: the VMC sender (pliant as a physics filter between apps) and the stream
 //! window (resolution, background, meter).
 
-use super::PanelCx;
+use super::context::PanelCx;
 use crate::gui::command::{FilePurpose, UiCommand};
 use crate::runtime::Command;
 use crate::settings::BackgroundSetting;
@@ -123,6 +123,6 @@ impl OutputPanel {
         ui.separator();
         crate::gui::camera_control::camera_ui(ui, cx.settings, cx.out);
         ui.separator();
-        super::feedback_ui(ui, cx);
+        super::feedback::feedback_ui(ui, cx);
     }
 }

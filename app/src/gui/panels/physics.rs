@@ -3,7 +3,7 @@
 
 use pliant_sim::{Controller, RootGains};
 
-use super::{PanelCx, method_label, slot_title};
+use super::context::{PanelCx, method_label, slot_title};
 use crate::runtime::{Command, FallingObject};
 
 /// The Physics panel.

@@ -3,7 +3,7 @@
 
 use pliant_scenes::SceneId;
 
-use super::PanelCx;
+use super::context::PanelCx;
 use crate::runtime::{Command, ScenePreset, SubjectMotion};
 
 /// The Scenes panel.

@@ -1,6 +1,6 @@
 //! Stats panel: end-to-end latency, sim rate, step time, objects and hits.
 
-use super::{PanelCx, method_label};
+use super::context::{PanelCx, method_label};
 
 /// The Stats panel.
 #[derive(Debug, Default)]
