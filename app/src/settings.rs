@@ -12,6 +12,8 @@ use std::path::{Path, PathBuf};
 
 mod keep_bad;
 mod schema;
+#[cfg(test)]
+mod test_dir;
 mod validate;
 
 use keep_bad::bad_copy_path;
@@ -171,19 +173,12 @@ impl Settings {
 }
 
 #[cfg(test)]
-pub(crate) mod tests {
+mod tests {
     use pliant_sim::Controller;
 
     use super::*;
     use crate::api::ThrowFrom;
-
-    /// A fresh temporary folder for one test.
-    pub(crate) fn temp_dir(name: &str) -> PathBuf {
-        let dir =
-            std::env::temp_dir().join(format!("pliant-settings-{name}-{}", std::process::id()));
-        let _ = std::fs::remove_dir_all(&dir);
-        dir
-    }
+    use crate::settings::test_dir::temp_dir;
 
     #[test]
     fn round_trips_through_toml_atomically() {

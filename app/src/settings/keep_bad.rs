@@ -92,7 +92,7 @@ fn utc_stamp(unix_secs: u64) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::settings::tests::temp_dir;
+    use crate::settings::test_dir::temp_dir;
 
     #[test]
     fn a_file_that_does_not_parse_is_kept_byte_for_byte_and_not_overwritten() {
