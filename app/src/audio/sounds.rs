@@ -25,8 +25,25 @@ pub enum SoundError {
         /// The file.
         path: String,
         /// What the decoder said.
-        reason: String,
+        reason: DecodeError,
     },
+}
+
+/// Why a sound file's bytes did not decode.
+#[derive(Debug, thiserror::Error)]
+pub enum DecodeError {
+    /// The WAV decoder's reason.
+    #[error("{0}")]
+    Wav(#[from] hound::Error),
+    /// The OGG Vorbis decoder's reason.
+    #[error("{0}")]
+    Ogg(#[from] lewton::VorbisError),
+    /// Neither a WAV nor an OGG header.
+    #[error("not a WAV or OGG Vorbis file")]
+    UnknownFormat,
+    /// The file decoded to nothing.
+    #[error("no samples")]
+    Empty,
 }
 
 /// Longest user sound kept, seconds (a hit, not a song).
@@ -108,7 +125,7 @@ pub fn load(path: &Path, rate_hz: u32) -> Result<Sound, SoundError> {
         path: name.clone(),
         source,
     })?;
-    let decode = |reason: String| SoundError::Decode {
+    let decode = |reason: DecodeError| SoundError::Decode {
         path: name.clone(),
         reason,
     };
@@ -117,13 +134,10 @@ pub fn load(path: &Path, rate_hz: u32) -> Result<Sound, SoundError> {
     } else if bytes.starts_with(b"RIFF") {
         decode_wav(&bytes).map_err(decode)?
     } else {
-        return Err(decode("not a WAV or OGG Vorbis file".into()));
+        return Err(decode(DecodeError::UnknownFormat));
     };
     if mono.is_empty() {
-        return Err(SoundError::Decode {
-            path: name,
-            reason: "no samples".into(),
-        });
+        return Err(decode(DecodeError::Empty));
     }
     let mut samples = resample(&mono, source_rate, rate_hz);
     samples.truncate((MAX_SOUND_S * rate_hz as f32) as usize);
@@ -132,8 +146,8 @@ pub fn load(path: &Path, rate_hz: u32) -> Result<Sound, SoundError> {
     })
 }
 
-fn decode_wav(bytes: &[u8]) -> Result<(Vec<f32>, u32), String> {
-    let reader = hound::WavReader::new(std::io::Cursor::new(bytes)).map_err(|e| e.to_string())?;
+fn decode_wav(bytes: &[u8]) -> Result<(Vec<f32>, u32), DecodeError> {
+    let reader = hound::WavReader::new(std::io::Cursor::new(bytes))?;
     let spec = reader.spec();
     let channels = usize::from(spec.channels.max(1));
     let limit = (MAX_SOUND_S * spec.sample_rate as f32) as usize * channels;
@@ -141,24 +155,21 @@ fn decode_wav(bytes: &[u8]) -> Result<(Vec<f32>, u32), String> {
         hound::SampleFormat::Float => reader
             .into_samples::<f32>()
             .take(limit)
-            .collect::<Result<_, _>>()
-            .map_err(|e| e.to_string())?,
+            .collect::<Result<_, _>>()?,
         hound::SampleFormat::Int => {
             let scale = 1.0 / (1_i64 << (spec.bits_per_sample.clamp(1, 32) - 1)) as f32;
             reader
                 .into_samples::<i32>()
                 .take(limit)
                 .map(|s| s.map(|s| s as f32 * scale))
-                .collect::<Result<_, _>>()
-                .map_err(|e| e.to_string())?
+                .collect::<Result<_, _>>()?
         }
     };
     Ok((to_mono(&interleaved, channels), spec.sample_rate))
 }
 
-fn decode_ogg(bytes: &[u8]) -> Result<(Vec<f32>, u32), String> {
-    let mut reader = lewton::inside_ogg::OggStreamReader::new(std::io::Cursor::new(bytes))
-        .map_err(|e| e.to_string())?;
+fn decode_ogg(bytes: &[u8]) -> Result<(Vec<f32>, u32), DecodeError> {
+    let mut reader = lewton::inside_ogg::OggStreamReader::new(std::io::Cursor::new(bytes))?;
     let rate = reader.ident_hdr.audio_sample_rate;
     let channels = usize::from(reader.ident_hdr.audio_channels.max(1));
     let limit = (MAX_SOUND_S * rate as f32) as usize * channels;
@@ -169,7 +180,7 @@ fn decode_ogg(bytes: &[u8]) -> Result<(Vec<f32>, u32), String> {
                 interleaved.extend(packet.iter().map(|&s| f32::from(s) / 32_768.0));
             }
             Ok(None) => break,
-            Err(e) => return Err(e.to_string()),
+            Err(e) => return Err(e.into()),
         }
     }
     interleaved.truncate(limit);

@@ -4,7 +4,7 @@
 //! it) or be previewed here with a live trigger bar.
 
 use pliant_ik::motions::Motion;
-use pliant_input::hid::{HidDeviceInfo, HidSource, HidStatus, list_devices};
+use pliant_input::hid::{HidDeviceInfo, HidError, HidSource, HidStatus, list_devices};
 use pliant_input::{Liveness, SourceClock};
 
 use super::context::{PanelCx, slot_title};
@@ -18,7 +18,7 @@ pub struct InputPanel {
     vmc_port: [u16; 2],
     /// Whether "Listen" opens the VMC port to the network.
     vmc_lan: [bool; 2],
-    hid_devices: Option<Result<Vec<HidDeviceInfo>, String>>,
+    hid_devices: Option<Result<Vec<HidDeviceInfo>, HidError>>,
     hid_open: Option<HidSource>,
     hid_error: Option<String>,
 }
@@ -162,14 +162,14 @@ impl InputPanel {
     fn hid_ui(&mut self, ui: &mut egui::Ui, cx: &mut PanelCx<'_>) {
         ui.heading("HID devices");
         if ui.button("Scan HID devices").clicked() {
-            self.hid_devices = Some(list_devices().map_err(|e| e.to_string()));
+            self.hid_devices = Some(list_devices());
         }
         let mut preview = None;
         let mut drive = None;
         match &self.hid_devices {
             None => {}
             Some(Err(e)) => {
-                ui.colored_label(egui::Color32::from_rgb(230, 80, 80), e);
+                ui.colored_label(egui::Color32::from_rgb(230, 80, 80), e.to_string());
             }
             Some(Ok(devices)) if devices.is_empty() => {
                 ui.label("No HID devices visible (check udev permissions).");
@@ -223,7 +223,7 @@ impl InputPanel {
             }
         }
         if let Some(e) = &self.hid_error {
-            ui.colored_label(egui::Color32::from_rgb(230, 80, 80), e);
+            ui.colored_label(egui::Color32::from_rgb(230, 80, 80), e.to_string());
         }
         if let Some(source) = &self.hid_open {
             if let HidStatus::Disconnected { reason } = source.status() {
