@@ -1,5 +1,6 @@
 //! The control window's panels: each a struct with its own UI state and a `ui` method that
-//! draws it and pushes [`UiCommand`]s; none changes the simulation directly.
+//! draws it and pushes [`UiCommand`](crate::gui::UiCommand)s; none changes the simulation
+//! directly.
 
 mod avatar;
 mod context;
