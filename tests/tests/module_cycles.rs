@@ -1,7 +1,8 @@
 //! No import cycle between the modules of one crate.
 //!
-//! Every `crate::…` path in a crate's sources (in `use` trees and written inline) is an edge from
-//! the file's module to the deepest module the path names. A cycle in that graph means a shared
+//! Every `crate::…`, `self::…` and `super::…` path in a crate's sources (in `use` trees and
+//! written inline; `super::` inside an inline `mod` resolved from it) is an edge from the
+//! file's module to the deepest module the path names. A cycle in that graph means a shared
 //! type lives in the wrong module: the fix is a leaf module both sides import, never a
 //! workaround in this test. The crate root (`lib.rs`, the facade) is not a node.
 
