@@ -116,7 +116,14 @@ fn throw_is_accepted_and_reaches_the_runtime_with_its_fields() {
     assert!((state["sim_rate_hz"].as_f64().expect("sim_rate_hz") - 200.0).abs() < 0.01);
     assert_eq!(
         state["avatars"],
-        json!([{ "name": "test-avatar", "method": "PLIANT", "k_stiff": 0.6 }])
+        json!([{
+            "name": "test-avatar",
+            "method": "PLIANT",
+            "k_stiff": 0.6,
+            "slot": 0,
+            "twin": false,
+            "expressions": [],
+        }])
     );
 }
 

@@ -6,10 +6,10 @@ mod api_support;
 
 use std::time::{Duration, Instant};
 
-use api_support::{KeepAlive, get, post_json};
+use api_support::{KeepAlive, get, headless, post_json};
 use futures_util::StreamExt;
 use pliant_app::api::ApiConfig;
-use pliant_app::runtime::{HeadlessServer, ServeOptions};
+use pliant_app::runtime::HeadlessServer;
 use pliant_app::settings::Settings;
 use serde_json::Value;
 use tokio_tungstenite::tungstenite::Message;
@@ -22,13 +22,7 @@ fn server(api: impl FnOnce(&mut ApiConfig)) -> HeadlessServer {
     };
     api(&mut settings.api);
     settings.gifts.object_cap = 20;
-    HeadlessServer::start(&ServeOptions {
-        http_port: Some(0),
-        tits_port: Some(0),
-        settings: Some(settings),
-        ..ServeOptions::default()
-    })
-    .expect("the headless server starts")
+    headless(settings)
 }
 
 fn state(server: &HeadlessServer) -> Value {

@@ -6,9 +6,9 @@ mod api_support;
 
 use std::time::{Duration, Instant};
 
-use api_support::{get, post_json};
+use api_support::{get, headless, post_json};
 use pliant_app::api::{ApiConfig, SimHealth};
-use pliant_app::runtime::{Command, HeadlessServer, Notice, ServeOptions};
+use pliant_app::runtime::{Command, HeadlessServer, Notice};
 use pliant_app::settings::Settings;
 use serde_json::Value;
 
@@ -17,13 +17,7 @@ fn server() -> HeadlessServer {
         api: ApiConfig::ephemeral(),
         ..Settings::default()
     };
-    HeadlessServer::start(&ServeOptions {
-        http_port: Some(0),
-        tits_port: Some(0),
-        settings: Some(settings),
-        ..ServeOptions::default()
-    })
-    .expect("the headless server starts")
+    headless(settings)
 }
 
 fn state(server: &HeadlessServer) -> Value {

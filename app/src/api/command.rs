@@ -1,10 +1,12 @@
-//! What the API asks the runtime to do: throw items, clear them, fire a trigger.
+//! What the API asks the runtime to do: throw items, clear them, fire a trigger, change an
+//! avatar.
 
 use std::sync::Arc;
 
 use pliant_avatar::HumanoidBone;
 
 use super::catalogue::{GiftItem, GiftTrigger, ThrowFrom};
+use super::control::AvatarControl;
 
 /// One run of identical throws: `count` of `item`, the first after `delay_s`, then one
 /// every `interval_s`, each aimed at `target` and coming `from` a side.
@@ -42,17 +44,20 @@ pub enum ApiCommand {
     },
     /// Remove every gift object and cancel queued throws.
     Clear,
+    /// Change an avatar's k_stiff, controller or expression (`POST /api/avatars/{index}`).
+    Avatar(AvatarControl),
 }
 
 impl ApiCommand {
-    /// The throws this command asks for (empty for [`ApiCommand::Clear`]).
+    /// The throws this command asks for (empty for [`ApiCommand::Clear`] and
+    /// [`ApiCommand::Avatar`]).
     pub fn orders(&self) -> &[ThrowOrder] {
         match self {
             ApiCommand::Throw(order) => std::slice::from_ref(order),
             ApiCommand::Barrage(orders) | ApiCommand::ActivateTrigger { throws: orders, .. } => {
                 orders
             }
-            ApiCommand::Clear => &[],
+            ApiCommand::Clear | ApiCommand::Avatar(_) => &[],
         }
     }
 

@@ -15,6 +15,8 @@ use tokio::sync::broadcast;
 use super::catalogue::{GiftItem, GiftTrigger, ThrowFrom};
 use super::command::{ApiCommand, ThrowOrder, orders_from_picks};
 use super::config::ApiConfig;
+use super::control::AvatarControl;
+use super::control_request::parse_control;
 use super::error::RequestError;
 use super::guard::{Cooldowns, RateLimiter};
 use super::link::{ApiHandles, HitEvent, SendFailure};
@@ -294,6 +296,22 @@ impl Desk {
         // Clear carries no gifts, so the cap accounting is untouched; the room it makes
         // shows once the runtime publishes the emptied scene.
         self.handles.try_send(ApiCommand::Clear).map_err(send_error)
+    }
+
+    /// `POST /api/avatars/{index}` (and `/ws` `avatar`): checks `body` against the newest
+    /// state and hands the change to the runtime; returns what will be applied.
+    pub(crate) fn control_avatar(
+        &self,
+        caller: Caller,
+        index: usize,
+        body: &serde_json::Map<String, serde_json::Value>,
+    ) -> Result<AvatarControl, RequestError> {
+        self.charge_command(caller)?;
+        let control = parse_control(index, body, &self.handles.state())?;
+        self.handles
+            .try_send(ApiCommand::Avatar(control.clone()))
+            .map_err(send_error)?;
+        Ok(control)
     }
 
     /// Hands a command of at most `requested` gifts to the runtime, clamped to the room

@@ -41,6 +41,8 @@ pub struct RequestError {
     pub message: String,
     /// Seconds until retrying can succeed (rate limits and cooldowns), rounded up to ms.
     pub retry_after_s: Option<f64>,
+    /// The request field that was refused (`"k_stiff"`, `"expression.name"`), if one was.
+    pub field: Option<String>,
 }
 
 impl RequestError {
@@ -60,6 +62,16 @@ impl RequestError {
             status,
             message,
             retry_after_s: None,
+            field: None,
+        }
+    }
+
+    /// 400 about one field: the message starts with the field's name, and the JSON body
+    /// names it in `field`.
+    pub fn bad_field(field: &str, message: impl std::fmt::Display) -> Self {
+        RequestError {
+            field: Some(field.to_owned()),
+            ..Self::bad_request(format!("{field}: {message}"))
         }
     }
 
@@ -86,6 +98,9 @@ impl RequestError {
         let mut body = json!({ "error": self.message });
         if let Some(seconds) = self.retry_after_s {
             body["retry_after_s"] = json!(seconds);
+        }
+        if let Some(field) = &self.field {
+            body["field"] = json!(field);
         }
         body
     }

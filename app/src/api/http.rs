@@ -41,6 +41,7 @@ pub(crate) fn router(desk: Arc<Desk>) -> Router {
         .route("/api/trigger", post(activate_trigger))
         .route("/api/hits", get(recent_hits))
         .route("/api/camera/{slot}", post(switch_camera))
+        .route("/api/avatars/{index}", post(control_avatar))
         .route("/ws", get(ws::upgrade))
         .fallback(not_found)
         .method_not_allowed_fallback(method_not_allowed)
@@ -293,6 +294,25 @@ async fn activate_trigger(
 
 async fn recent_hits(State(desk): State<Arc<Desk>>) -> Json<Vec<HitEvent>> {
     Json(desk.recent_hits())
+}
+
+/// `POST /api/avatars/{index}`: k_stiff, method and expression of one avatar.
+async fn control_avatar(
+    State(desk): State<Arc<Desk>>,
+    ConnectInfo(peer): ConnectInfo<SocketAddr>,
+    index: Result<Path<String>, PathRejection>,
+    body: Result<Bytes, BytesRejection>,
+) -> Result<Response, RequestError> {
+    let Path(index) = index.map_err(|e| RequestError::bad_request(e.body_text()))?;
+    let index: usize = index
+        .parse()
+        .map_err(|_| RequestError::bad_field("index", format!("{index:?} is not a number")))?;
+    let body: serde_json::Value = parse_body(body)?;
+    let fields = body
+        .as_object()
+        .ok_or_else(|| RequestError::bad_request("expected a JSON object"))?;
+    let control = desk.control_avatar(Caller::Client(peer.ip()), index, fields)?;
+    Ok((StatusCode::ACCEPTED, Json(control.applied())).into_response())
 }
 
 /// `POST /api/camera/{slot}`: the stream camera switches to saved slot 1..=4.

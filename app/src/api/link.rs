@@ -12,6 +12,7 @@ use tokio::sync::broadcast;
 
 use super::catalogue::{GiftItem, SharedCatalogue};
 use super::command::ApiCommand;
+use super::control::ActiveExpression;
 use crate::sync::RwLockExt as _;
 
 /// Commands that may wait for the runtime before the API answers 503 "busy".
@@ -24,7 +25,7 @@ pub const DEFAULT_OBJECT_CAP: u32 = 100;
 const HIT_BUFFER: usize = 256;
 
 /// One avatar as `/api/state` shows it.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct AvatarStatus {
     /// Avatar name (from its file's meta, or "default").
     pub name: String,
@@ -32,6 +33,19 @@ pub struct AvatarStatus {
     pub method: String,
     /// The current stiffness parameter.
     pub k_stiff: f32,
+    /// The avatar slot (the `{index}` of `POST /api/avatars/{index}`); a compare twin
+    /// shares its performer's slot.
+    #[serde(default)]
+    pub slot: usize,
+    /// Whether this is the ONEWAY twin shown beside its performer in compare mode.
+    #[serde(default)]
+    pub twin: bool,
+    /// The expressions the model has, by name.
+    #[serde(default)]
+    pub expressions: Vec<String>,
+    /// The expression set through the API that shows now, if any.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub expression: Option<ActiveExpression>,
 }
 
 /// Whether the simulation thread runs (`GET /api/state`'s `sim`).

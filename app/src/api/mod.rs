@@ -27,6 +27,8 @@
 mod catalogue;
 mod command;
 mod config;
+mod control;
+mod control_request;
 mod desk;
 mod error;
 mod gift_shape;
@@ -45,6 +47,7 @@ pub use catalogue::{
 };
 pub use command::{ApiCommand, ThrowOrder};
 pub use config::{ApiConfig, RateLimit};
+pub use control::{ActiveExpression, AvatarControl, ExpressionOrder, K_STIFF_RANGE};
 pub use desk::{ThrowOutcome, ThrowRequest};
 pub use error::{ApiError, RequestError};
 pub use gift_shape::GiftShape;

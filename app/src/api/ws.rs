@@ -1,7 +1,8 @@
 //! The `/ws` WebSocket: streams hit events and takes the same commands as the REST API.
 //!
 //! Client → server (text JSON): `{"type": "throw", "item": "box", "count": 3, ...}` (the
-//! fields of `POST /api/throw`), `{"type": "clear"}`, `{"type": "trigger", "trigger": "..."}`;
+//! fields of `POST /api/throw`), `{"type": "clear"}`, `{"type": "trigger", "trigger": "..."}`,
+//! `{"type": "avatar", "index": 0, "k_stiff": 5}` (the fields of `POST /api/avatars/{index}`);
 //! an optional `"id"` is echoed in the reply. Server → client: `{"type": "accepted", ...}`,
 //! `{"type": "error", "status": 429, "error": "...", "retry_after_s": 0.2}` and
 //! `{"type": "hit", "avatar": ..., "bone": ..., "item": ..., "impulse": ..., "direction": [x, y, z]}`.
@@ -210,8 +211,23 @@ fn command_reply(desk: &Desk, client: IpAddr, message: &Value) -> Result<Value, 
             let (trigger, accepted) = desk.activate_trigger(caller, key)?;
             Ok(json!({ "type": "accepted", "trigger": trigger.id, "accepted": accepted }))
         }
+        Some("avatar") => {
+            let index = message
+                .get("index")
+                .and_then(Value::as_u64)
+                .and_then(|i| usize::try_from(i).ok())
+                .ok_or_else(|| RequestError::bad_field("index", "expected an avatar number"))?;
+            let mut fields = message.as_object().cloned().unwrap_or_default();
+            for envelope in ["type", "index", "id"] {
+                fields.remove(envelope);
+            }
+            let control = desk.control_avatar(caller, index, &fields)?;
+            let mut reply = control.applied();
+            reply["type"] = json!("avatar");
+            Ok(reply)
+        }
         Some(other) => Err(RequestError::bad_request(format!(
-            "unknown message type {other:?}: use throw, clear or trigger"
+            "unknown message type {other:?}: use throw, clear, trigger or avatar"
         ))),
         None => Err(RequestError::bad_request(
             "a message needs a string \"type\"",

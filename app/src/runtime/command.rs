@@ -10,7 +10,7 @@ use pliant_avatar::Avatar;
 use pliant_scenes::SceneId;
 use pliant_sim::{Controller, SimConfig};
 
-use crate::api::{ApiCommand, ThrowOrder};
+use crate::api::{ApiCommand, AvatarControl, ExpressionOrder, ThrowOrder};
 use crate::settings::SourceSetting;
 
 /// Which avatar slot a command is about: 0 = the first performer, 1 = the second.
@@ -101,12 +101,25 @@ pub enum Command {
     SetAutoBlink(bool),
     /// Toggles a held expression (hotkeys), by VRM 1.0 name.
     ToggleExpression(Slot, String),
+    /// Shows an expression for a while, or until the next one (the control API).
+    SetExpression(Slot, ExpressionOrder),
     /// Stops the sim thread.
     Shutdown,
     /// Makes the sim thread panic, so tests can check that the supervisor restarts it.
     /// Nothing in the app sends it.
     #[doc(hidden)]
     CrashForTest,
+}
+
+impl Command {
+    /// The commands one control API request becomes: k_stiff, controller, expression.
+    pub fn from_avatar_control(control: AvatarControl) -> Vec<Command> {
+        let slot = control.index;
+        let k = control.k_stiff.map(|k| Command::SetKStiff(slot, k));
+        let method = control.method.map(|m| Command::SetController(slot, m));
+        let expression = control.expression.map(|e| Command::SetExpression(slot, e));
+        k.into_iter().chain(method).chain(expression).collect()
+    }
 }
 
 /// Who moves the subject (slot 0) while a preset plays.

@@ -5,6 +5,8 @@
 
 use std::collections::{BTreeMap, BTreeSet};
 
+use crate::api::ActiveExpression;
+
 /// Seconds one blink takes (closing and opening).
 const BLINK_S: f64 = 0.15;
 /// Shortest and longest pause between automatic blinks.
@@ -49,6 +51,8 @@ pub(crate) struct Expressions {
     held: BTreeSet<String>,
     shut_until_s: f64,
     from_input: BTreeMap<String, f32>,
+    /// The expression set through the API: name, weight, and when it goes back.
+    ordered: Option<(String, f32, Option<f64>)>,
     rng: fastrand::Rng,
 }
 
@@ -64,6 +68,7 @@ impl Expressions {
             held: BTreeSet::new(),
             shut_until_s: 0.0,
             from_input: BTreeMap::new(),
+            ordered: None,
             rng,
         }
     }
@@ -74,6 +79,29 @@ impl Expressions {
         if !self.held.remove(&name) {
             self.held.insert(name);
         }
+    }
+
+    /// Shows `name` at `weight` (0 takes the ordered expression away), for `hold_s` from
+    /// `now_s` or until the next order; replaces the one ordered before.
+    pub(crate) fn order(&mut self, name: &str, weight: f32, hold_s: Option<f32>, now_s: f64) {
+        self.ordered = (weight > 0.0).then(|| {
+            let until_s = hold_s.map(|h| now_s + f64::from(h));
+            (name.to_owned(), weight.clamp(0.0, 1.0), until_s)
+        });
+    }
+
+    /// The ordered expression showing at `now_s`, if any.
+    pub(crate) fn ordered(&self, now_s: f64) -> Option<ActiveExpression> {
+        let (name, weight, until_s) = self.ordered.as_ref()?;
+        let left_s = until_s.map(|until| (until - now_s) as f32);
+        if left_s.is_some_and(|left| left <= 0.0) {
+            return None;
+        }
+        Some(ActiveExpression {
+            name: name.clone(),
+            weight: *weight,
+            left_s,
+        })
     }
 
     /// Shuts the eyes for a moment (a hit on the head).
@@ -97,6 +125,12 @@ impl Expressions {
         let mut weights: BTreeMap<String, f32> = self.from_input.clone();
         for name in &self.held {
             weights.insert(name.clone(), 1.0);
+        }
+        if let Some(ordered) = self.ordered(now_s) {
+            let entry = weights.entry(ordered.name).or_insert(0.0);
+            *entry = entry.max(ordered.weight);
+        } else {
+            self.ordered = None;
         }
         let blink = if now_s < self.shut_until_s {
             1.0
@@ -179,5 +213,19 @@ mod tests {
         assert_eq!(vrm1_name("BLINKLEFT"), "blinkLeft");
         assert_eq!(vrm1_name("Blink_R"), "blinkRight");
         assert_eq!(vrm1_name("MyCustom"), "MyCustom");
+    }
+
+    #[test]
+    fn an_ordered_expression_goes_back_after_its_hold() {
+        let mut e = Expressions::new(false, 0.0, 1);
+        e.order("MyWink", 0.5, Some(2.0), 1.0);
+        assert_eq!(weight(&e.weights(2.5), "MyWink"), 0.5);
+        assert_eq!(e.ordered(2.5).and_then(|o| o.left_s), Some(0.5));
+        assert_eq!(weight(&e.weights(3.1), "MyWink"), 0.0);
+        assert!(e.ordered(3.1).is_none());
+        e.order("happy", 1.0, None, 4.0);
+        assert_eq!(weight(&e.weights(100.0), "happy"), 1.0);
+        e.order("happy", 0.0, None, 101.0);
+        assert_eq!(weight(&e.weights(101.0), "happy"), 0.0);
     }
 }

@@ -22,7 +22,7 @@ use super::source::{InputSource, Sample, SourceError};
 use crate::settings::SourceSetting;
 
 /// k_stiff range of the paper.
-pub(crate) const K_RANGE: (f32, f32) = (1.0, 9.0);
+pub(crate) const K_RANGE: (f32, f32) = crate::api::K_STIFF_RANGE;
 
 /// Why a performer's body could not be put in the world.
 #[derive(Debug, thiserror::Error)]
@@ -508,6 +508,7 @@ impl Performer {
                 trigger: self.trigger,
                 k_from_trigger: self.k_from_trigger,
                 expressions: expressions.clone(),
+                ordered_expression: self.expressions.ordered(now_s),
                 total_mass_kg,
                 p_ratio: self.sim.weak.p_ratio,
                 source: source.clone(),

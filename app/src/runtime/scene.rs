@@ -300,6 +300,7 @@ impl LiveScene {
                     trigger: None,
                     k_from_trigger: false,
                     expressions: Vec::new(),
+                    ordered_expression: None,
                     total_mass_kg,
                     p_ratio: performers.first().map_or(30.0, |p| p.sim.weak.p_ratio),
                     source: SourceView {

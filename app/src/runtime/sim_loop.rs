@@ -23,7 +23,7 @@ use super::scene::LiveScene;
 use super::stage::{AvatarSource, Stage, StageChange};
 use super::stats_publisher::{StatsPublisher, StepOutput};
 use super::vmc_output::VmcOutput;
-use crate::api::{RuntimeEnd, SimHealth};
+use crate::api::{ApiCommand, RuntimeEnd, SimHealth};
 
 /// When the sim is this far behind its schedule it skips ahead instead of catching up.
 const MAX_BEHIND: Duration = Duration::from_millis(100);
@@ -148,6 +148,11 @@ impl SimLoop {
             Command::PlayScene(preset) => self.play_scene(preset),
             Command::StopScene => self.stop_scene(),
             Command::SetVmcOutput(target) => self.vmc.set_target(target, &self.stage, notices),
+            Command::Api(ApiCommand::Avatar(control)) => {
+                for command in Command::from_avatar_control(control) {
+                    self.apply(command)?;
+                }
+            }
             command @ (Command::Throw(_)
             | Command::Api(_)
             | Command::ClearGifts

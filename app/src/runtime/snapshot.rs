@@ -11,7 +11,7 @@ use pliant_avatar::{Avatar, Pose, RigidTransform};
 use pliant_input::Liveness;
 use pliant_sim::Controller;
 
-use crate::api::GiftShape;
+use crate::api::{ActiveExpression, GiftShape};
 use crate::sync::MutexExt as _;
 
 /// A file source's playback state.
@@ -71,6 +71,8 @@ pub struct AvatarView {
     pub k_from_trigger: bool,
     /// Expression weights by VRM 1.0 name.
     pub expressions: Vec<(String, f32)>,
+    /// The expression set through the control API that shows now, if any.
+    pub ordered_expression: Option<ActiveExpression>,
     /// Total simulated mass, kg.
     pub total_mass_kg: f32,
     /// The weak gain ratio in force.

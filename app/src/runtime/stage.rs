@@ -203,6 +203,13 @@ impl Stage {
                     p.expressions.toggle(&name);
                 }
             }
+            Command::SetExpression(slot, order) => {
+                if let Some(p) = self.performers.get_mut(slot) {
+                    let now_s = clock.now();
+                    p.expressions
+                        .order(&order.name, order.weight, order.hold_s, now_s);
+                }
+            }
             _ => {}
         }
         StageChange::Kept

@@ -149,6 +149,10 @@ impl StatsPublisher {
                     name: a.name.clone(),
                     method: a.controller.name().to_ascii_uppercase(),
                     k_stiff: a.k_stiff,
+                    slot: a.slot,
+                    twin: a.twin,
+                    expressions: a.model.expressions.iter().map(|e| e.name.clone()).collect(),
+                    expression: a.ordered_expression.clone(),
                 })
                 .collect(),
             sim_rate_hz: if self.stats.measured_rate_hz > 0.0 {

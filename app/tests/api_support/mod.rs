@@ -15,6 +15,8 @@ use pliant_app::api::{
     ApiCommand, ApiConfig, ApiHandles, ApiServer, ApiState, AvatarStatus, DEFAULT_COMMAND_QUEUE,
     GiftCatalogue, HitPublisher, RuntimeEnd, SharedCatalogue,
 };
+use pliant_app::runtime::{HeadlessServer, ServeOptions};
+use pliant_app::settings::Settings;
 use serde_json::Value;
 
 pub mod ws;
@@ -64,6 +66,7 @@ impl FakeSim {
                 name: "test-avatar".into(),
                 method: "PLIANT".into(),
                 k_stiff: 0.6,
+                ..AvatarStatus::default()
             }],
             sim_rate_hz: 1.0 / period.as_secs_f32(),
             ..ApiState::default()
@@ -186,6 +189,17 @@ impl Rig {
         let catalogue = self.catalogue.read().expect("lock");
         catalogue.find_item(item).expect("item").guid.clone()
     }
+}
+
+/// The REAL runtime, headless, with `settings`, its servers on free ports.
+pub fn headless(settings: Settings) -> HeadlessServer {
+    HeadlessServer::start(&ServeOptions {
+        http_port: Some(0),
+        tits_port: Some(0),
+        settings: Some(settings),
+        ..ServeOptions::default()
+    })
+    .expect("the headless server starts")
 }
 
 /// A configuration with no rate limits (tests that are not about them).
