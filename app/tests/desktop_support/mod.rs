@@ -43,18 +43,31 @@ pub struct Xvfb {
 
 impl Xvfb {
     /// Starts Xvfb with one screen of `size` (`WxH`) and waits for its socket. Tests of one
-    /// binary run in parallel threads: one at a time picks a display number and waits for
-    /// its server, so two never pick the same free number.
+    /// binary run in parallel threads: one at a time picks a display number. Another test
+    /// process (a second checkout's test run) may pick the same free number at the same
+    /// moment; the X lock file names the server that won (`/tmp/.X{n}-lock` holds its pid),
+    /// so a server that lost is killed and the next free number is tried.
     pub fn start(size: &str) -> Xvfb {
         static PICKING: std::sync::Mutex<()> = std::sync::Mutex::new(());
         let _one_at_a_time = PICKING
             .lock()
             .unwrap_or_else(std::sync::PoisonError::into_inner);
-        let Some(n) = free_display() else {
-            panic!("no free X display number");
-        };
+        for _attempt in 0..8 {
+            let Some(n) = free_display() else {
+                panic!("no free X display number");
+            };
+            if let Some(xvfb) = Self::try_display(n, size) {
+                return xvfb;
+            }
+        }
+        panic!("Xvfb could not take a display in 8 tries (other X servers starting too?)");
+    }
+
+    /// Xvfb on `:n`, once its socket is up and the display's lock names it; `None` if it
+    /// exited or another server holds `:n`.
+    fn try_display(n: u32, size: &str) -> Option<Xvfb> {
         let display = format!(":{n}");
-        let server = Reaper(
+        let mut server = Reaper(
             Command::new("Xvfb")
                 .args([
                     display.as_str(),
@@ -69,15 +82,29 @@ impl Xvfb {
                 .spawn()
                 .expect("Xvfb starts"),
         );
+        let pid = server.0.id();
         let socket = PathBuf::from(format!("/tmp/.X11-unix/X{n}"));
+        let lock = PathBuf::from(format!("/tmp/.X{n}-lock"));
         let deadline = Instant::now() + Duration::from_secs(15);
-        while !socket.exists() {
+        loop {
+            if server.0.try_wait().ok().flatten().is_some() {
+                return None; // it exited: the display was taken
+            }
+            let owner = std::fs::read_to_string(&lock)
+                .ok()
+                .and_then(|text| text.trim().parse::<u32>().ok());
+            match owner {
+                Some(owner) if owner != pid => return None, // drop kills ours
+                Some(_) if socket.exists() => {
+                    return Some(Xvfb {
+                        _server: server,
+                        display,
+                    });
+                }
+                _ => {}
+            }
             assert!(Instant::now() < deadline, "Xvfb did not open {display}");
             std::thread::sleep(Duration::from_millis(100));
-        }
-        Xvfb {
-            _server: server,
-            display,
         }
     }
 }
