@@ -7,6 +7,7 @@ use pliant_sim::SimConfig;
 
 use super::inspect::load_avatar_arg;
 use super::output::{CliError, print_fields, print_report};
+use crate::api::K_STIFF_RANGE;
 
 /// Arguments of `pliant eval`.
 #[derive(Debug, clap::Args)]
@@ -179,7 +180,7 @@ pub fn run(args: &EvalArgs) -> Result<(), CliError> {
             options.out_dir = common.output.out.clone();
             options.sim = common.output.sim();
             options.masses_kg = parse_list(mass, "--mass", 0.01..=100_000.0)?;
-            options.k_stiffs = parse_list(kstiff, "--kstiff", 1.0..=9.0)?;
+            options.k_stiffs = parse_list(kstiff, "--kstiff", K_STIFF_RANGE.0..=K_STIFF_RANGE.1)?;
             if !(speed.is_finite() && (0.0..=100.0).contains(speed)) {
                 return Err(CliError::usage(format!(
                     "--speed {speed}: expected 0..100 m/s"

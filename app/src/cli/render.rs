@@ -8,6 +8,7 @@ use pliant_render::{Background, CameraFraming, RenderError, offscreen};
 
 use super::inspect::load_avatar_arg;
 use super::output::CliError;
+use crate::api::K_STIFF_RANGE;
 
 /// Arguments of `pliant render`.
 #[derive(Debug, clap::Args)]
@@ -57,7 +58,10 @@ pub fn run(args: &RenderArgs) -> Result<(), CliError> {
             args.camera
         ))
     })?;
-    if let Some(k) = args.meter.filter(|k| !(1.0..=9.0).contains(k)) {
+    if let Some(k) = args
+        .meter
+        .filter(|k| !(K_STIFF_RANGE.0..=K_STIFF_RANGE.1).contains(k))
+    {
         return Err(CliError::usage(format!(
             "--meter {k}: k_stiff runs from 1 to 9"
         )));

@@ -19,10 +19,8 @@ use super::expressions::Expressions;
 use super::recorder::{InputRecorder, RecordError};
 use super::snapshot::{AvatarView, SourceView};
 use super::source::{InputSource, Sample, SourceError};
+use crate::api::K_STIFF_RANGE;
 use crate::settings::SourceSetting;
-
-/// k_stiff range of the paper.
-pub(crate) const K_RANGE: (f32, f32) = crate::api::K_STIFF_RANGE;
 
 /// Why a performer's body could not be put in the world.
 #[derive(Debug, thiserror::Error)]
@@ -199,7 +197,7 @@ impl Performer {
     ) -> Self {
         let solver = BodySolver::new(&avatar.skeleton, SolverConfig::default());
         let name = display_name(&avatar);
-        let k = sim.k_stiff.clamp(K_RANGE.0, K_RANGE.1);
+        let k = sim.k_stiff.clamp(K_STIFF_RANGE.0, K_STIFF_RANGE.1);
         Performer {
             slot,
             name,
@@ -360,7 +358,10 @@ impl Performer {
             .or(frame.left.trigger)
             .filter(|t| t.is_finite());
         if self.k_from_trigger && self.trigger.is_some() {
-            self.k_stiff = self.mapping.k_stiff(&frame).clamp(K_RANGE.0, K_RANGE.1);
+            self.k_stiff = self
+                .mapping
+                .k_stiff(&frame)
+                .clamp(K_STIFF_RANGE.0, K_STIFF_RANGE.1);
         }
         self.expressions.set_input(&frame.blendshapes);
         let solved = if let Some(body) = &frame.body {

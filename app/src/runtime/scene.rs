@@ -126,7 +126,9 @@ impl LiveScene {
         let script = preset.scene.script(
             &subject_model.skeleton,
             &partner_model.skeleton,
-            preset.subject_k_stiff.clamp(1.0, 9.0),
+            preset
+                .subject_k_stiff
+                .clamp(crate::api::K_STIFF_RANGE.0, crate::api::K_STIFF_RANGE.1),
         );
         let performer_subject = preset.subject == SubjectMotion::Performer;
         let (subject, subject_added) =

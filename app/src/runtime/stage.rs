@@ -13,9 +13,10 @@ use pliant_sim::{AvatarId, Controller, World};
 
 use super::command::Command;
 use super::notice::{Notice, Notices};
-use super::performer::{Body, K_RANGE, Performer, SlotSetup};
+use super::performer::{Body, Performer, SlotSetup};
 use super::snapshot::AvatarView;
 use super::source::SourceError;
+use crate::api::K_STIFF_RANGE;
 
 /// Space between avatars on the stage, m.
 const SPACING_M: f32 = 1.1;
@@ -109,7 +110,7 @@ impl Stage {
                 if let Some(p) = self.performers.get_mut(slot)
                     && k.is_finite()
                 {
-                    p.k_manual = k.clamp(K_RANGE.0, K_RANGE.1);
+                    p.k_manual = k.clamp(K_STIFF_RANGE.0, K_STIFF_RANGE.1);
                     p.k_from_trigger = false;
                     p.k_stiff = p.k_manual;
                 }
@@ -124,7 +125,7 @@ impl Stage {
                     } else {
                         p.k_manual
                     };
-                    p.k_manual = (base + delta).clamp(K_RANGE.0, K_RANGE.1);
+                    p.k_manual = (base + delta).clamp(K_STIFF_RANGE.0, K_STIFF_RANGE.1);
                     p.k_from_trigger = false;
                     p.k_stiff = p.k_manual;
                 }
@@ -136,7 +137,7 @@ impl Stage {
             }
             Command::SetPhysics(slot, sim) => {
                 if let Some(p) = self.performers.get_mut(slot) {
-                    p.k_manual = sim.k_stiff.clamp(K_RANGE.0, K_RANGE.1);
+                    p.k_manual = sim.k_stiff.clamp(K_STIFF_RANGE.0, K_STIFF_RANGE.1);
                     p.sim = *sim;
                     return StageChange::Relayout(None);
                 }

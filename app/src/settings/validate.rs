@@ -6,7 +6,7 @@
 use pliant_sim::{GainRule, RootGains, SimConfig};
 
 use super::schema::{AvatarSettings, Settings};
-use crate::api::{ApiConfig, RateLimit};
+use crate::api::{ApiConfig, K_STIFF_RANGE, RateLimit};
 
 /// Collects clamped values and what was changed.
 struct Checker {
@@ -188,8 +188,8 @@ impl Checker {
         self.f32(
             &format!("{key}.k_stiff"),
             &mut sim.k_stiff,
-            1.0,
-            9.0,
+            K_STIFF_RANGE.0,
+            K_STIFF_RANGE.1,
             d.k_stiff,
         );
         self.f32(

@@ -4,6 +4,7 @@
 use pliant_sim::{Controller, RootGains};
 
 use super::context::{PanelCx, method_label, slot_title};
+use crate::api::K_STIFF_RANGE;
 use crate::runtime::{Command, FallingObject};
 
 /// The Physics panel.
@@ -76,7 +77,8 @@ fn slot_ui(ui: &mut egui::Ui, cx: &mut PanelCx<'_>, slot: usize) {
         commands.push(Command::SetController(slot, controller));
     }
     let mut k = live_k.unwrap_or(settings.sim.k_stiff);
-    let response = ui.add(egui::Slider::new(&mut k, 1.0..=9.0).text("k_stiff"));
+    let response =
+        ui.add(egui::Slider::new(&mut k, K_STIFF_RANGE.0..=K_STIFF_RANGE.1).text("k_stiff"));
     if response.changed() {
         settings.sim.k_stiff = k;
         settings.k_from_trigger = false;
