@@ -1,5 +1,6 @@
 //! The VMC protocol (OSC over UDP, sh-akira's VirtualMotionCapture protocol V3.1): a pure
-//! decode layer, the accumulated frame state, the socket receiver and the sender.
+//! decode layer, the accumulated frame state, the socket receiver and the sender (bones in the
+//! file's own rest or the normalized rig, expressions as VRM 0.x blendshapes).
 
 mod args;
 pub mod decode;
@@ -13,7 +14,9 @@ pub mod unity_bones;
 
 pub use decode::{DeviceKind, MalformedError, VmcMessage, decode_datagram};
 pub use receiver::{DEFAULT_PORT, VmcReceiver, VmcReceiverConfig};
-pub use sender::{DEFAULT_MAX_DATAGRAM, VmcSender, encode_frame};
+pub use sender::{
+    BoneSpace, DEFAULT_MAX_DATAGRAM, MARIONETTE_PORT, SendRig, VmcSender, encode_frame,
+};
 pub use state::{DeviceRoles, PerformerStatus, VmcCounters, VmcState};
 
 /// Errors of the VMC socket layer.

@@ -1,19 +1,30 @@
-//! The VMC sender: sends a pose as a VMC performer would (root, every bone, OK, T), split
-//! into bundles that each fit one datagram under [`DEFAULT_MAX_DATAGRAM`] bytes.
+//! The VMC sender: sends a pose as a VMC performer would (root, every bone, the avatar's
+//! blendshapes and Apply, OK, T), split into bundles that each fit one datagram under
+//! [`DEFAULT_MAX_DATAGRAM`] bytes.
+
+mod blend;
+mod rig;
 
 use std::net::{SocketAddr, ToSocketAddrs, UdpSocket};
+use std::sync::Arc;
 
-use pliant_avatar::{HumanoidBone, Pose, RigidTransform, Skeleton};
+use pliant_avatar::{Avatar, HumanoidBone, Pose, RigidTransform, Skeleton};
 use rosc::{OscBundle, OscMessage, OscPacket, OscTime, OscType};
 
 use super::mirror::{position_to_unity, rotation_to_unity};
 use super::unity_bones::unity_name;
 use super::{VmcError, args};
 
+pub use blend::{
+    BLEND_APPLY, BLEND_VAL, BlendOut, MAX_BLEND_NAME, MAX_CUSTOM_NAMES, PRESETS, vmc_blend_name,
+};
+pub use rig::{BoneSpace, SendRig};
+
 /// Datagram budget: VMC asks for bundles within about 1500 bytes; stay under 1.4 KB.
 pub const DEFAULT_MAX_DATAGRAM: usize = 1400;
 
-/// The port a Marionette (renderer) listens on; performers send there.
+/// The port a Marionette (a receiving app: VSeeFace, Warudo, VNyan, VMagicMirror) listens
+/// on; performers send there.
 pub const MARIONETTE_PORT: u16 = 39539;
 
 /// OSC bundle header: `#bundle\0` plus the 8-byte time tag.
@@ -32,32 +43,28 @@ fn pose_args(name: &str, transform: RigidTransform) -> Vec<OscType> {
 }
 
 /// The messages of one performer frame, in order: Root/Pos (14-argument form), one
-/// Bone/Pos per bone the skeleton has, OK, T. Bone positions are the normalized rig's rest
-/// offsets (local), rotations the pose's local rotations, all mirrored into Unity's frame.
-pub fn frame_messages(
-    skeleton: &Skeleton,
-    pose: &Pose,
+/// Bone/Pos per bone in `bones` (local transforms in our axes), the `blend` messages, OK, T;
+/// all mirrored into Unity's frame.
+pub fn performer_messages(
     root: RigidTransform,
+    bones: &[(HumanoidBone, RigidTransform)],
+    blend: Vec<OscMessage>,
     time: f32,
 ) -> Vec<OscMessage> {
-    let mut messages = Vec::with_capacity(HumanoidBone::COUNT + 3);
+    let mut messages = Vec::with_capacity(bones.len() + blend.len() + 3);
     let mut root_args = pose_args("root", root);
     root_args.extend([1.0_f32, 1.0, 1.0, 0.0, 0.0, 0.0].map(OscType::Float));
     messages.push(OscMessage {
         addr: "/VMC/Ext/Root/Pos".into(),
         args: root_args,
     });
-    for bone in skeleton.bones() {
-        let local = if bone == HumanoidBone::Hips {
-            RigidTransform::new(pose.hips_position, pose.rotation(bone))
-        } else {
-            RigidTransform::new(skeleton.offset_from_parent(bone), pose.rotation(bone))
-        };
+    for &(bone, local) in bones {
         messages.push(OscMessage {
             addr: "/VMC/Ext/Bone/Pos".into(),
             args: pose_args(unity_name(bone), local),
         });
     }
+    messages.extend(blend);
     // loaded, calibrated (3), normal mode (0), tracking ok (1).
     messages.push(OscMessage {
         addr: "/VMC/Ext/OK".into(),
@@ -73,6 +80,22 @@ pub fn frame_messages(
         args: vec![OscType::Float(time)],
     });
     messages
+}
+
+/// The messages of one frame without blendshapes, bones in the normalized rig: Root/Pos,
+/// one Bone/Pos per bone the skeleton has (rest offsets, the pose's local rotations), OK, T.
+pub fn frame_messages(
+    skeleton: &Skeleton,
+    pose: &Pose,
+    root: RigidTransform,
+    time: f32,
+) -> Vec<OscMessage> {
+    performer_messages(
+        root,
+        &rig::normalized_locals(skeleton, pose),
+        Vec::new(),
+        time,
+    )
 }
 
 /// Packs messages, in order, into as few bundles as fit `max_datagram` bytes each and
@@ -129,11 +152,12 @@ pub fn encode_frame(
     pack_bundles(frame_messages(skeleton, pose, root, time), max_datagram)
 }
 
-/// Sends poses to a VMC receiver (a Marionette such as VSeeFace or Warudo).
+/// Sends poses and expressions to a VMC receiver (a Marionette such as VSeeFace or Warudo).
 pub struct VmcSender {
     socket: UdpSocket,
     target: SocketAddr,
-    skeleton: Skeleton,
+    rig: SendRig,
+    blend: BlendOut,
     /// The avatar root sent with every frame (identity: hips carry the world position).
     pub root: RigidTransform,
     /// Datagram budget in bytes.
@@ -141,8 +165,22 @@ pub struct VmcSender {
 }
 
 impl VmcSender {
-    /// A sender to `target` (`"127.0.0.1:39539"`) for an avatar with this skeleton.
+    /// A sender to `target` (`"127.0.0.1:39539"`) for an avatar with this skeleton, bones in
+    /// the normalized rig.
     pub fn new(target: impl ToSocketAddrs, skeleton: Skeleton) -> Result<Self, VmcError> {
+        Self::with_rig(target, SendRig::normalized(skeleton))
+    }
+
+    /// A sender to `target` for `avatar`, bones in `space` (see [`SendRig::for_avatar`]).
+    pub fn for_avatar(
+        target: impl ToSocketAddrs,
+        avatar: Arc<Avatar>,
+        space: BoneSpace,
+    ) -> Result<Self, VmcError> {
+        Self::with_rig(target, SendRig::for_avatar(avatar, space))
+    }
+
+    fn with_rig(target: impl ToSocketAddrs, rig: SendRig) -> Result<Self, VmcError> {
         let target = target
             .to_socket_addrs()?
             .next()
@@ -157,7 +195,8 @@ impl VmcSender {
         Ok(Self {
             socket,
             target,
-            skeleton,
+            rig,
+            blend: BlendOut::default(),
             root: RigidTransform::IDENTITY,
             max_datagram: DEFAULT_MAX_DATAGRAM,
         })
@@ -168,10 +207,51 @@ impl VmcSender {
         self.target
     }
 
-    /// Sends one frame; returns the number of datagrams sent.
+    /// The space the bones are sent in.
+    pub fn bone_space(&self) -> BoneSpace {
+        self.rig.space()
+    }
+
+    /// Sends one frame of bones only; returns the number of datagrams sent.
     pub fn send_pose(&self, pose: &Pose, time: f32) -> Result<usize, VmcError> {
-        let datagrams = encode_frame(&self.skeleton, pose, self.root, time, self.max_datagram)?;
-        for datagram in &datagrams {
+        let bones = self.rig.locals(pose);
+        let datagrams = pack_bundles(
+            performer_messages(self.root, &bones, Vec::new(), time),
+            self.max_datagram,
+        )?;
+        self.send_all(&datagrams)
+    }
+
+    /// Encodes one full frame: bones, the expression `weights` (VRM 1.0 or custom names) as
+    /// blendshapes with Apply, OK, T.
+    pub fn encode(
+        &mut self,
+        pose: &Pose,
+        weights: &[(String, f32)],
+        time: f32,
+    ) -> Result<Vec<Vec<u8>>, VmcError> {
+        let bones = self.rig.locals(pose);
+        let blend = self.blend.messages(weights);
+        pack_bundles(
+            performer_messages(self.root, &bones, blend, time),
+            self.max_datagram,
+        )
+    }
+
+    /// Sends one full frame (see [`VmcSender::encode`]); returns the number of
+    /// datagrams sent.
+    pub fn send_frame(
+        &mut self,
+        pose: &Pose,
+        weights: &[(String, f32)],
+        time: f32,
+    ) -> Result<usize, VmcError> {
+        let datagrams = self.encode(pose, weights, time)?;
+        self.send_all(&datagrams)
+    }
+
+    fn send_all(&self, datagrams: &[Vec<u8>]) -> Result<usize, VmcError> {
+        for datagram in datagrams {
             self.socket.send_to(datagram, self.target)?;
         }
         Ok(datagrams.len())
