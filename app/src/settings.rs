@@ -15,6 +15,7 @@ mod schema;
 #[cfg(test)]
 mod test_dir;
 mod validate;
+mod vmc_out;
 
 use keep_bad::bad_copy_path;
 pub use keep_bad::{LoadOutcome, SettingsProblem};
@@ -23,6 +24,7 @@ pub use schema::{
     FramingSetting, GiftSettings, Settings, SourceSetting, StreamSettings,
 };
 pub use validate::validated;
+pub use vmc_out::{VmcOutProblem, VmcOutTarget, check_not_own_input, is_this_host, vmc_input_port};
 
 /// Environment variable that overrides the settings file's path (tests, portable installs).
 pub const SETTINGS_PATH_VAR: &str = "PLIANT_SETTINGS";

@@ -1,10 +1,14 @@
 //! `pliant serve --headless`: sim, inputs and the gift API with no window.
 
+use std::net::{SocketAddr, ToSocketAddrs};
 use std::path::PathBuf;
+
+use pliant_input::vmc::BoneSpace;
 
 use crate::runtime::{AvatarChoice, ServeOptions, UnusableAvatar, serve_headless};
 
 use super::output::CliError;
+use crate::settings::VmcOutTarget;
 
 /// Arguments of `pliant serve`.
 #[derive(Debug, clap::Args)]
@@ -28,6 +32,36 @@ pub struct ServeArgs {
     /// Accept VMC from other machines (listen on every interface, not only 127.0.0.1).
     #[arg(long)]
     pub vmc_lan: bool,
+    /// Send the simulated avatar over VMC to HOST:PORT (without a value 127.0.0.1:39539,
+    /// where VSeeFace, Warudo, VNyan and VMagicMirror listen).
+    #[arg(
+        long,
+        value_name = "HOST:PORT",
+        num_args = 0..=1,
+        default_missing_value = "127.0.0.1:39539"
+    )]
+    pub vmc_out: Option<String>,
+    /// Send VRM 1.0 bones in the normalized rig instead of the file's own rest.
+    #[arg(long, requires = "vmc_out")]
+    pub vmc_out_normalized: bool,
+}
+
+/// The `--vmc-out` target, the host name resolved.
+fn vmc_out_target(args: &ServeArgs) -> Result<Option<VmcOutTarget>, CliError> {
+    let Some(text) = &args.vmc_out else {
+        return Ok(None);
+    };
+    let addr: Option<SocketAddr> = text
+        .to_socket_addrs()
+        .map_err(|e| CliError::usage(format!("--vmc-out {text}: {e} (expected HOST:PORT)")))?
+        .next();
+    let addr = addr.ok_or_else(|| CliError::usage(format!("--vmc-out {text}: no address")))?;
+    let bones = if args.vmc_out_normalized {
+        BoneSpace::Normalized
+    } else {
+        BoneSpace::FileRest
+    };
+    Ok(Some(VmcOutTarget { addr, bones }))
 }
 
 /// Runs until the process is stopped.
@@ -43,6 +77,7 @@ pub fn run(args: &ServeArgs) -> Result<(), CliError> {
         tits_port: args.tits_port,
         vmc_port: args.vmc_port,
         vmc_lan: args.vmc_lan,
+        vmc_out: vmc_out_target(args)?,
         ..ServeOptions::default()
     })
     .map_err(|e| match e.downcast_ref::<UnusableAvatar>() {

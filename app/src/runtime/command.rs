@@ -2,7 +2,6 @@
 //! line and gift API requests. The sim thread applies them in one place
 //! (`SimLoop::apply`), between steps.
 
-use std::net::SocketAddr;
 use std::path::PathBuf;
 use std::sync::Arc;
 
@@ -96,7 +95,7 @@ pub enum Command {
     /// Stops the playing scene and puts the usual stage back.
     StopScene,
     /// Starts (`Some`) or stops the VMC sender.
-    SetVmcOutput(Option<SocketAddr>),
+    SetVmcOutput(Option<crate::settings::VmcOutTarget>),
     /// Turns automatic blinking on or off.
     SetAutoBlink(bool),
     /// Toggles a held expression (hotkeys), by VRM 1.0 name.

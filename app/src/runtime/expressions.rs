@@ -53,6 +53,9 @@ pub(crate) struct Expressions {
     from_input: BTreeMap<String, f32>,
     /// The expression set through the API: name, weight, and when it goes back.
     ordered: Option<(String, f32, Option<f64>)>,
+    /// What [`Expressions::weights`] gave last, for readers that must not advance the
+    /// blink (the VMC sender).
+    last: Vec<(String, f32)>,
     rng: fastrand::Rng,
 }
 
@@ -69,6 +72,7 @@ impl Expressions {
             shut_until_s: 0.0,
             from_input: BTreeMap::new(),
             ordered: None,
+            last: Vec::new(),
             rng,
         }
     }
@@ -141,7 +145,13 @@ impl Expressions {
             let entry = weights.entry("blink".to_owned()).or_insert(0.0);
             *entry = entry.max(blink);
         }
-        weights.into_iter().collect()
+        self.last = weights.into_iter().collect();
+        self.last.clone()
+    }
+
+    /// The weights [`Expressions::weights`] gave last (empty before the first call).
+    pub(crate) fn last_weights(&self) -> &[(String, f32)] {
+        &self.last
     }
 
     fn auto_blink_weight(&mut self, now_s: f64) -> f32 {

@@ -2,7 +2,6 @@
 //! API and the sim thread, sends [`Command`]s, reads the newest [`Snapshot`] and drains the
 //! [`Notice`]s. Dropping it stops the sim thread and the servers.
 
-use std::net::SocketAddr;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::mpsc::{Receiver, Sender, channel};
@@ -27,7 +26,7 @@ use crate::api::{
     ApiConfig, ApiError, ApiHandles, ApiServer, CatalogueError, DEFAULT_COMMAND_QUEUE,
     GiftCatalogue, SharedCatalogue, SimHealth, UserItemSpec,
 };
-use crate::settings::{AvatarSettings, Settings};
+use crate::settings::{AvatarSettings, Settings, VmcOutTarget};
 use crate::sync::RwLockExt as _;
 
 /// The gift API's servers could not start (the app works on without them).
@@ -55,7 +54,7 @@ pub struct RuntimeOptions {
     /// The gift API, or `None` for no servers.
     pub api: Option<ApiConfig>,
     /// VMC sender target.
-    pub vmc_out: Option<SocketAddr>,
+    pub vmc_out: Option<VmcOutTarget>,
     /// Automatic blinking.
     pub auto_blink: bool,
 }
@@ -79,7 +78,7 @@ impl RuntimeOptions {
             user_items: settings.gifts.user_items.clone(),
             api: Some(settings.api.clone()),
             vmc_out: if settings.vmc_out_enabled {
-                settings.vmc_out.parse().ok()
+                settings.vmc_out_target().ok()
             } else {
                 None
             },

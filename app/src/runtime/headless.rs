@@ -10,7 +10,9 @@ use anyhow::Context as _;
 use super::avatar_file::load_avatar;
 use super::handle::{Runtime, RuntimeOptions};
 use super::notice::Notice;
-use crate::settings::{Settings, SourceSetting};
+use crate::settings::{
+    Settings, SourceSetting, VmcOutTarget, check_not_own_input, is_this_host, vmc_input_port,
+};
 
 /// The avatar given to the headless server cannot be used (the CLI exits with status 2).
 #[derive(Debug, thiserror::Error)]
@@ -52,6 +54,8 @@ pub struct ServeOptions {
     pub vmc_port: Option<u16>,
     /// Listen for VMC on every network interface, not only `127.0.0.1`.
     pub vmc_lan: bool,
+    /// Send the simulated avatar to this VMC receiver (overrides the settings' sender).
+    pub vmc_out: Option<VmcOutTarget>,
     /// Settings to start from (defaults when `None`; `serve_headless` then reads the
     /// user's settings file if there is one).
     pub settings: Option<Settings>,
@@ -67,6 +71,7 @@ impl Default for ServeOptions {
             tits_port: None,
             vmc_port: None,
             vmc_lan: false,
+            vmc_out: None,
             settings: None,
             run_for: None,
         }
@@ -97,6 +102,11 @@ impl HeadlessServer {
                 port,
                 lan: options.vmc_lan,
             };
+        }
+        if let Some(target) = options.vmc_out {
+            let ports = vmc_input_port(&runtime_options.avatar_settings.source);
+            check_not_own_input(target.addr, is_this_host(target.addr.ip()), ports)?;
+            runtime_options.vmc_out = Some(target);
         }
         let mut api = settings.api.clone();
         if let Some(port) = options.http_port {
@@ -157,6 +167,13 @@ pub fn serve_headless(options: ServeOptions) -> anyhow::Result<()> {
         if let Some(token) = api.token() {
             eprintln!("pliant: API token {token}");
         }
+    }
+    if let Some(target) = options.vmc_out {
+        eprintln!(
+            "pliant: sending VMC to {} (bones: {})",
+            target.addr,
+            target.bones.as_str()
+        );
     }
     let started = std::time::Instant::now();
     let mut watch = crate::source_watch::SourceWatch::default();

@@ -4,6 +4,7 @@
 use std::path::PathBuf;
 
 use pliant_ik::motions::Motion;
+use pliant_input::vmc::BoneSpace;
 use pliant_sim::{Controller, SimConfig};
 use serde::{Deserialize, Serialize};
 
@@ -295,10 +296,13 @@ pub struct Settings {
     pub compare: bool,
     /// Recently opened avatar files, newest first.
     pub recent_avatars: Vec<PathBuf>,
-    /// VMC sender target (`host:port`) and whether it runs.
+    /// VMC sender target (`host:port`; receiving apps listen on 39539).
     pub vmc_out: String,
     /// Whether the VMC sender runs.
     pub vmc_out_enabled: bool,
+    /// The rest the sent bone rotations are relative to: the avatar file's own
+    /// (`"file_rest"`, the VMC protocol's default) or the normalized rig (`"normalized"`).
+    pub vmc_out_bones: BoneSpace,
     /// Automatic blinking.
     pub auto_blink: bool,
     /// Gift button settings.
@@ -320,8 +324,9 @@ impl Default for Settings {
             second_avatar: None,
             compare: true,
             recent_avatars: Vec::new(),
-            vmc_out: "127.0.0.1:39540".into(),
+            vmc_out: "127.0.0.1:39539".into(),
             vmc_out_enabled: false,
+            vmc_out_bones: BoneSpace::FileRest,
             auto_blink: true,
             gifts: GiftSettings::default(),
             stream: StreamSettings::default(),

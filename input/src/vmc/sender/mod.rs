@@ -207,6 +207,12 @@ impl VmcSender {
         self.target
     }
 
+    /// Sends another avatar's bones from now on (slot 0 loaded a new file), keeping the
+    /// socket.
+    pub fn set_rig(&mut self, rig: SendRig) {
+        self.rig = rig;
+    }
+
     /// The space the bones are sent in.
     pub fn bone_space(&self) -> BoneSpace {
         self.rig.space()
