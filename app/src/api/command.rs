@@ -1,5 +1,5 @@
 //! What the API asks the runtime to do: throw items, clear them, fire a trigger, change an
-//! avatar.
+//! avatar, start or stop a scene preset.
 
 use std::sync::Arc;
 
@@ -7,6 +7,7 @@ use pliant_avatar::HumanoidBone;
 
 use super::catalogue::{GiftItem, GiftTrigger, ThrowFrom};
 use super::control::AvatarControl;
+use super::scene::SceneOrder;
 
 /// One run of identical throws: `count` of `item`, the first after `delay_s`, then one
 /// every `interval_s`, each aimed at `target` and coming `from` a side.
@@ -46,18 +47,28 @@ pub enum ApiCommand {
     Clear,
     /// Change an avatar's k_stiff, controller or expression (`POST /api/avatars/{index}`).
     Avatar(AvatarControl),
+    /// Start or stop a live scene preset (`POST /api/scene`).
+    Scene(SceneOrder),
 }
 
 impl ApiCommand {
-    /// The throws this command asks for (empty for [`ApiCommand::Clear`] and
-    /// [`ApiCommand::Avatar`]).
+    /// The throws this command asks for (empty for [`ApiCommand::Clear`],
+    /// [`ApiCommand::Avatar`] and [`ApiCommand::Scene`]).
     pub fn orders(&self) -> &[ThrowOrder] {
         match self {
             ApiCommand::Throw(order) => std::slice::from_ref(order),
             ApiCommand::Barrage(orders) | ApiCommand::ActivateTrigger { throws: orders, .. } => {
                 orders
             }
-            ApiCommand::Clear | ApiCommand::Avatar(_) => &[],
+            ApiCommand::Clear | ApiCommand::Avatar(_) | ApiCommand::Scene(_) => &[],
+        }
+    }
+
+    /// The trigger that threw this command's gifts, if a trigger did (hits name it).
+    pub fn trigger(&self) -> Option<&Arc<GiftTrigger>> {
+        match self {
+            ApiCommand::ActivateTrigger { trigger, .. } => Some(trigger),
+            _ => None,
         }
     }
 

@@ -52,6 +52,11 @@ pub struct ApiConfig {
     pub tits_port: u16,
     /// Whether to serve the T.I.T.S.-compatible socket at all.
     pub tits_enabled: bool,
+    /// LAN mode of the T.I.T.S. socket: listen on every interface and answer without a
+    /// token (T.I.T.S. clients cannot send one), so a bot on another machine can throw.
+    /// Anyone on the network can then throw; rate limits, cooldowns and the browser-origin
+    /// check stay on. Off by default; the HTTP server keeps `bind` and its token rules.
+    pub tits_lan: bool,
     /// The access token; `None` generates one when a token is required.
     pub token: Option<String>,
     /// Require the token even on loopback.
@@ -92,6 +97,7 @@ impl Default for ApiConfig {
             http_port: 8787,
             tits_port: 42069,
             tits_enabled: true,
+            tits_lan: false,
             token: None,
             require_token: false,
             request_rate: RateLimit {
@@ -116,6 +122,15 @@ impl ApiConfig {
     /// Whether requests must carry the token: always when bound beyond loopback.
     pub fn token_required(&self) -> bool {
         self.require_token || !self.bind.is_loopback()
+    }
+
+    /// The address the T.I.T.S. socket binds: every IPv4 interface in LAN mode, else `bind`.
+    pub fn tits_bind(&self) -> IpAddr {
+        if self.tits_lan {
+            IpAddr::V4(Ipv4Addr::UNSPECIFIED)
+        } else {
+            self.bind
+        }
     }
 
     /// A configuration for tests and tools: both servers on ephemeral loopback ports.
@@ -167,6 +182,21 @@ mod tests {
             ..ApiConfig::default()
         };
         assert!(config.token_required());
+    }
+
+    #[test]
+    fn lan_mode_opens_only_the_tits_socket() {
+        let config = ApiConfig {
+            tits_lan: true,
+            ..ApiConfig::default()
+        };
+        assert!(!ApiConfig::default().tits_lan);
+        assert_eq!(config.tits_bind(), IpAddr::V4(Ipv4Addr::UNSPECIFIED));
+        assert!(config.bind.is_loopback());
+        assert!(
+            !config.token_required(),
+            "the HTTP server stays on loopback"
+        );
     }
 
     #[test]

@@ -53,7 +53,8 @@ fn number(value: &Value) -> Option<f32> {
     value.as_f64().map(|n| n as f32).filter(|n| n.is_finite())
 }
 
-fn parse_k_stiff(value: &Value) -> Result<f32, RequestError> {
+/// A k_stiff within [`K_STIFF_RANGE`], or a 400 naming `k_stiff`.
+pub(crate) fn parse_k_stiff(value: &Value) -> Result<f32, RequestError> {
     let (lo, hi) = K_STIFF_RANGE;
     number(value)
         .filter(|k| (lo..=hi).contains(k))

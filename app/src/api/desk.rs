@@ -20,6 +20,7 @@ use super::control_request::parse_control;
 use super::error::RequestError;
 use super::guard::{Cooldowns, RateLimiter};
 use super::link::{ApiHandles, HitEvent, SendFailure};
+use super::scene::{SceneOrder, parse_scene};
 use crate::sync::{MutexExt as _, RwLockExt as _};
 
 /// The body of `POST /api/throw` (and of a `/ws` `throw` message).
@@ -50,9 +51,18 @@ pub struct ThrowOutcome {
 #[derive(Clone, Debug, PartialEq)]
 pub(crate) enum TriggerEvent {
     /// A trigger fired (`TITSTriggerActivatedEvent`).
-    Activated(String),
+    Activated(TriggerName),
     /// A trigger threw its last item (`TITSTriggerEndedEvent`).
-    Ended(String),
+    Ended(TriggerName),
+}
+
+/// A trigger as its events name it.
+#[derive(Clone, Debug, PartialEq)]
+pub(crate) struct TriggerName {
+    /// Its GUID.
+    pub(crate) id: String,
+    /// Its display name.
+    pub(crate) name: String,
 }
 
 /// Who is asking: a remote client (rate limited) or the app itself (not).
@@ -276,17 +286,20 @@ impl Desk {
 
     /// Broadcasts the trigger's start now and its end after its last throw.
     fn announce_trigger(&self, trigger: &GiftTrigger, count: u32, interval_s: f32) {
+        let named = TriggerName {
+            id: trigger.id.clone(),
+            name: trigger.name.clone(),
+        };
         let _ = self
             .trigger_events
-            .send(TriggerEvent::Activated(trigger.id.clone()));
+            .send(TriggerEvent::Activated(named.clone()));
         let events = self.trigger_events.clone();
-        let id = trigger.id.clone();
         let last_throw_s = interval_s * count.saturating_sub(1) as f32;
         self.runtime.spawn(async move {
             // Intervals are clamped, so this is finite; an odd config just ends it at once.
             let wait = Duration::try_from_secs_f32(last_throw_s).unwrap_or_default();
             tokio::time::sleep(wait).await;
-            let _ = events.send(TriggerEvent::Ended(id));
+            let _ = events.send(TriggerEvent::Ended(named));
         });
     }
 
@@ -312,6 +325,21 @@ impl Desk {
             .try_send(ApiCommand::Avatar(control.clone()))
             .map_err(send_error)?;
         Ok(control)
+    }
+
+    /// `POST /api/scene` (and `/ws` `scene`): checks `body` and hands the start or stop of
+    /// a scene preset to the runtime; returns what will be applied.
+    pub(crate) fn scene(
+        &self,
+        caller: Caller,
+        body: &serde_json::Map<String, serde_json::Value>,
+    ) -> Result<SceneOrder, RequestError> {
+        self.charge_command(caller)?;
+        let order = parse_scene(body)?;
+        self.handles
+            .try_send(ApiCommand::Scene(order))
+            .map_err(send_error)?;
+        Ok(order)
     }
 
     /// Hands a command of at most `requested` gifts to the runtime, clamped to the room

@@ -42,11 +42,12 @@ pub(crate) fn router(desk: Arc<Desk>) -> Router {
         .route("/api/hits", get(recent_hits))
         .route("/api/camera/{slot}", post(switch_camera))
         .route("/api/avatars/{index}", post(control_avatar))
+        .route("/api/scene", post(scene))
         .route("/ws", get(ws::upgrade))
         .fallback(not_found)
         .method_not_allowed_fallback(method_not_allowed)
         .layer(middleware::from_fn_with_state(
-            (Arc::clone(&desk), Origins::Configured),
+            (Arc::clone(&desk), Origins::Configured, Access::Token),
             guard,
         ))
         .layer(DefaultBodyLimit::max(limit))
@@ -63,22 +64,43 @@ pub(crate) enum Origins {
     Any,
 }
 
-/// Checks the host, the origin (as `origins` says), the token (when one is set) and
+/// Who may connect besides by origin.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum Access {
+    /// The token when one is set; without one only loopback `Host` names.
+    Token,
+    /// Anyone on the network, without a token (the T.I.T.S. socket's LAN mode: T.I.T.S.
+    /// clients cannot send a token). Rate limits still apply.
+    OpenLan,
+}
+
+/// Checks the host and the token (as `access` says), the origin (as `origins` says) and
 /// charges the client's request budget before any handler runs, WebSocket upgrades
 /// included.
 pub(crate) async fn guard(
-    State((desk, origins)): State<(Arc<Desk>, Origins)>,
+    State((desk, origins, access)): State<(Arc<Desk>, Origins, Access)>,
     ConnectInfo(peer): ConnectInfo<SocketAddr>,
     request: Request,
     next: Next,
 ) -> Response {
-    let checks = check_host(&desk, request.headers())
-        .and_then(|()| match origins {
-            Origins::Configured => check_origin(&desk, request.headers()),
-            Origins::Any => Ok(()),
-        })
-        .and_then(|()| authorize(&desk, request.headers(), request.uri()))
-        .and_then(|()| desk.charge_request(peer.ip()));
+    let open = access == Access::OpenLan;
+    let checks = (if open {
+        Ok(())
+    } else {
+        check_host(&desk, request.headers())
+    })
+    .and_then(|()| match origins {
+        Origins::Configured => check_origin(&desk, request.headers()),
+        Origins::Any => Ok(()),
+    })
+    .and_then(|()| {
+        if open {
+            Ok(())
+        } else {
+            authorize(&desk, request.headers(), request.uri())
+        }
+    })
+    .and_then(|()| desk.charge_request(peer.ip()));
     match checks {
         Ok(()) => next.run(request).await,
         Err(refusal) => refusal.into_response(),
@@ -313,6 +335,20 @@ async fn control_avatar(
         .ok_or_else(|| RequestError::bad_request("expected a JSON object"))?;
     let control = desk.control_avatar(Caller::Client(peer.ip()), index, fields)?;
     Ok((StatusCode::ACCEPTED, Json(control.applied())).into_response())
+}
+
+/// `POST /api/scene`: start a live scene preset, or stop the one playing.
+async fn scene(
+    State(desk): State<Arc<Desk>>,
+    ConnectInfo(peer): ConnectInfo<SocketAddr>,
+    body: Result<Bytes, BytesRejection>,
+) -> Result<Response, RequestError> {
+    let body: serde_json::Value = parse_body(body)?;
+    let fields = body
+        .as_object()
+        .ok_or_else(|| RequestError::bad_request("expected a JSON object"))?;
+    let order = desk.scene(Caller::Client(peer.ip()), fields)?;
+    Ok((StatusCode::ACCEPTED, Json(order.applied())).into_response())
 }
 
 /// `POST /api/camera/{slot}`: the stream camera switches to saved slot 1..=4.

@@ -10,7 +10,7 @@ use pliant_avatar::HumanoidBone;
 use serde::{Deserialize, Serialize};
 use tokio::sync::broadcast;
 
-use super::catalogue::{GiftItem, SharedCatalogue};
+use super::catalogue::{GiftItem, GiftTrigger, SharedCatalogue};
 use super::command::ApiCommand;
 use super::control::ActiveExpression;
 use crate::sync::RwLockExt as _;
@@ -85,6 +85,9 @@ pub struct ApiState {
     /// Why it last crashed (one line), if it ever did.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub sim_error: Option<String>,
+    /// The scene preset playing (its name, `handshake`), or `None` (`null`).
+    #[serde(default)]
+    pub scene: Option<String>,
 }
 
 impl Default for ApiState {
@@ -99,6 +102,7 @@ impl Default for ApiState {
             sim: SimHealth::Running,
             sim_restarts: 0,
             sim_error: None,
+            scene: None,
         }
     }
 }
@@ -114,10 +118,20 @@ pub struct HitEvent {
     pub item: String,
     /// The item's GUID (T.I.T.S. `itemID`).
     pub item_guid: String,
+    /// The item's display name (T.I.T.S. `itemName`).
+    #[serde(default)]
+    pub item_name: String,
     /// Impulse magnitude in N·s.
     pub impulse: f32,
     /// Unit direction of the impulse on the avatar, in world space (+Y up, avatar faces +Z).
     pub direction: [f32; 3],
+    /// The GUID of the trigger that threw the item (T.I.T.S. `triggerID`); absent when no
+    /// trigger did (a plain throw, the app's button, a scene).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub trigger_id: Option<String>,
+    /// That trigger's name (T.I.T.S. `triggerName`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub trigger_name: Option<String>,
 }
 
 impl HitEvent {
@@ -134,12 +148,25 @@ impl HitEvent {
             bone,
             item: item.id.clone(),
             item_guid: item.guid.clone(),
+            item_name: item.name.clone(),
             impulse: if magnitude.is_finite() {
                 magnitude
             } else {
                 0.0
             },
             direction,
+            trigger_id: None,
+            trigger_name: None,
+        }
+    }
+
+    /// The same hit, thrown by `trigger`.
+    #[must_use]
+    pub fn with_trigger(self, trigger: &GiftTrigger) -> Self {
+        HitEvent {
+            trigger_id: Some(trigger.id.clone()),
+            trigger_name: Some(trigger.name.clone()),
+            ..self
         }
     }
 }

@@ -24,6 +24,7 @@
 //! # Ok(()) }
 //! ```
 
+mod bind;
 mod catalogue;
 mod command;
 mod config;
@@ -37,6 +38,7 @@ mod http;
 mod icons;
 mod link;
 mod listener;
+mod scene;
 mod server;
 pub mod tits;
 mod ws;
@@ -57,4 +59,5 @@ pub use link::{
     HitPublisher, RuntimeEnd, SimHealth,
 };
 pub use listener::{HEADER_READ_TIMEOUT, IDLE_TIMEOUT, MAX_CONNECTIONS_PER_IP};
+pub use scene::{SceneOrder, ScenePlay};
 pub use server::ApiServer;

@@ -1,13 +1,14 @@
 //! Starting and stopping the servers: a tokio runtime of the API's own on a named thread,
 //! so neither the UI nor the sim ever runs or waits on it.
 
-use std::net::{SocketAddr, TcpListener as StdListener};
+use std::net::SocketAddr;
 use std::sync::Arc;
 use std::thread::JoinHandle;
 use std::time::Duration;
 
 use tokio::sync::watch;
 
+use super::bind::{Bound, bind_all};
 use super::config::ApiConfig;
 use super::desk::{Caller, Desk, ThrowOutcome, ThrowRequest};
 use super::error::{ApiError, RequestError};
@@ -22,27 +23,11 @@ const SHUTDOWN_GRACE: Duration = Duration::from_secs(2);
 /// The running gift API. Dropping it shuts it down (as [`ApiServer::shutdown`] does).
 #[derive(Debug)]
 pub struct ApiServer {
-    http_addr: SocketAddr,
-    tits_addr: Option<SocketAddr>,
+    http_addrs: Vec<SocketAddr>,
+    tits_addrs: Vec<SocketAddr>,
     desk: Arc<Desk>,
     stop: watch::Sender<bool>,
     thread: Option<JoinHandle<()>>,
-}
-
-fn bind(config: &ApiConfig, port: u16) -> Result<StdListener, ApiError> {
-    let addr = SocketAddr::new(config.bind, port);
-    let listener = StdListener::bind(addr).map_err(|source| ApiError::Bind { addr, source })?;
-    listener
-        .set_nonblocking(true)
-        .map_err(|source| ApiError::Bind { addr, source })?;
-    Ok(listener)
-}
-
-fn local_addr(listener: &StdListener, config: &ApiConfig) -> Result<SocketAddr, ApiError> {
-    listener.local_addr().map_err(|source| ApiError::Bind {
-        addr: SocketAddr::new(config.bind, 0),
-        source,
-    })
 }
 
 /// The token in force: the configured one, or a generated one when a token is required.
@@ -73,17 +58,20 @@ impl ApiServer {
     /// [`ApiServer::http_addr`] is final (useful with port 0).
     pub fn start(config: ApiConfig, handles: ApiHandles) -> Result<ApiServer, ApiError> {
         let token = resolve_token(&config)?;
-        let http_listener = bind(&config, config.http_port)?;
-        let http_addr = local_addr(&http_listener, &config)?;
-        let tits_listener = if config.tits_enabled {
-            Some(bind(&config, config.tits_port)?)
+        let http_bound = bind_all("HTTP API", config.bind, config.http_port)?;
+        let tits_bound = if config.tits_enabled {
+            bind_all("T.I.T.S. socket", config.tits_bind(), config.tits_port)?
         } else {
-            None
+            Vec::new()
         };
-        let tits_addr = tits_listener
-            .as_ref()
-            .map(|l| local_addr(l, &config))
-            .transpose()?;
+        if config.tits_enabled && config.tits_lan {
+            tracing::warn!(
+                port = config.tits_port,
+                "the T.I.T.S. socket is open to the LAN without a token: anyone on this network can throw (rate limits still apply)"
+            );
+        }
+        let http_addrs: Vec<SocketAddr> = http_bound.iter().map(|b| b.addr).collect();
+        let tits_addrs: Vec<SocketAddr> = tits_bound.iter().map(|b| b.addr).collect();
 
         let runtime = tokio::runtime::Builder::new_multi_thread()
             .worker_threads(config.worker_threads.max(1))
@@ -91,15 +79,9 @@ impl ApiServer {
             .enable_all()
             .build()
             .map_err(ApiError::Runtime)?;
-        let (http_listener, tits_listener) = {
+        let (http_listeners, tits_listeners) = {
             let _context = runtime.enter();
-            let http =
-                tokio::net::TcpListener::from_std(http_listener).map_err(ApiError::Runtime)?;
-            let tits = tits_listener
-                .map(tokio::net::TcpListener::from_std)
-                .transpose()
-                .map_err(ApiError::Runtime)?;
-            (http, tits)
+            (to_tokio(http_bound)?, to_tokio(tits_bound)?)
         };
 
         // Subscribe now, so hits published right after start are remembered.
@@ -113,32 +95,50 @@ impl ApiServer {
                 runtime.block_on(serve(
                     serving_desk,
                     hits,
-                    http_listener,
-                    tits_listener,
+                    http_listeners,
+                    tits_listeners,
                     stopped,
                 ));
                 // WebSocket sessions outlive graceful shutdown; this ends them.
                 runtime.shutdown_timeout(Duration::from_millis(500));
             })
             .map_err(ApiError::Runtime)?;
-        tracing::info!(%http_addr, ?tits_addr, "gift API listening");
+        tracing::info!(?http_addrs, ?tits_addrs, "gift API listening");
         Ok(ApiServer {
-            http_addr,
-            tits_addr,
+            http_addrs,
+            tits_addrs,
             desk,
             stop,
             thread: Some(thread),
         })
     }
 
-    /// Where the HTTP server (REST, `/ws`, viewer page) listens.
+    /// Where the HTTP server (REST, `/ws`, viewer page) listens: the configured address
+    /// (on loopback, the IPv4 one).
     pub fn http_addr(&self) -> SocketAddr {
-        self.http_addr
+        // `start` fails unless the first address was bound.
+        self.http_addrs[0]
     }
 
-    /// Where the T.I.T.S.-compatible server listens, if enabled.
+    /// Every address the HTTP server listens on (on loopback also `[::1]`, where the
+    /// machine has IPv6).
+    pub fn http_addrs(&self) -> &[SocketAddr] {
+        &self.http_addrs
+    }
+
+    /// Where the T.I.T.S.-compatible server listens, if enabled (its first address).
     pub fn tits_addr(&self) -> Option<SocketAddr> {
-        self.tits_addr
+        self.tits_addrs.first().copied()
+    }
+
+    /// Every address the T.I.T.S.-compatible server listens on (empty when disabled).
+    pub fn tits_addrs(&self) -> &[SocketAddr] {
+        &self.tits_addrs
+    }
+
+    /// Whether the T.I.T.S. socket is open to the LAN without a token (show a warning).
+    pub fn tits_lan(&self) -> bool {
+        self.desk.config.tits_enabled && self.desk.config.tits_lan
     }
 
     /// The token clients must send, if one is in force (show it in the UI).
@@ -149,8 +149,8 @@ impl ApiServer {
     /// The viewer page's URL, with the token when one is needed.
     pub fn viewer_url(&self) -> String {
         match self.token() {
-            Some(token) => format!("http://{}/?token={token}", self.http_addr),
-            None => format!("http://{}/", self.http_addr),
+            Some(token) => format!("http://{}/?token={token}", self.http_addr()),
+            None => format!("http://{}/", self.http_addr()),
         }
     }
 
@@ -193,11 +193,19 @@ impl Drop for ApiServer {
     }
 }
 
+/// Hands bound sockets to tokio (inside the API runtime's context).
+fn to_tokio(bound: Vec<Bound>) -> Result<Vec<tokio::net::TcpListener>, ApiError> {
+    bound
+        .into_iter()
+        .map(|b| tokio::net::TcpListener::from_std(b.listener).map_err(ApiError::Runtime))
+        .collect()
+}
+
 async fn serve(
     desk: Arc<Desk>,
     mut hits: tokio::sync::broadcast::Receiver<super::link::HitEvent>,
-    http_listener: tokio::net::TcpListener,
-    tits_listener: Option<tokio::net::TcpListener>,
+    http_listeners: Vec<tokio::net::TcpListener>,
+    tits_listeners: Vec<tokio::net::TcpListener>,
     stopped: watch::Receiver<bool>,
 ) {
     let hits_desk = Arc::clone(&desk);
@@ -213,27 +221,19 @@ async fn serve(
     });
 
     let limits = Arc::new(ConnectionLimits::default());
-    let http_server = listener::serve(
-        http_listener,
-        http::router(Arc::clone(&desk)),
-        Arc::clone(&limits),
-        stopped.clone(),
-    );
-    let tits_server = async {
-        if let Some(listener) = tits_listener {
-            listener::serve(
-                listener,
-                tits::router(Arc::clone(&desk)),
-                Arc::clone(&limits),
-                stopped.clone(),
-            )
-            .await;
-        }
-    };
-    let both = async { tokio::join!(http_server, tits_server) };
+    let http_router = http::router(Arc::clone(&desk));
+    let tits_router = tits::router(Arc::clone(&desk));
+    let servers = http_listeners
+        .into_iter()
+        .map(|l| (l, http_router.clone()))
+        .chain(tits_listeners.into_iter().map(|l| (l, tits_router.clone())))
+        .map(|(listener, router)| {
+            listener::serve(listener, router, Arc::clone(&limits), stopped.clone())
+        });
+    let all = futures_util::future::join_all(servers);
     let mut stop_signal = stopped.clone();
     tokio::select! {
-        ((), ()) = both => {}
+        _ = all => {}
         // Graceful shutdown waits for open connections; give them a bounded grace.
         () = async {
             let _ = stop_signal.wait_for(|stop| *stop).await;

@@ -2,8 +2,9 @@
 //!
 //! Client → server (text JSON): `{"type": "throw", "item": "box", "count": 3, ...}` (the
 //! fields of `POST /api/throw`), `{"type": "clear"}`, `{"type": "trigger", "trigger": "..."}`,
-//! `{"type": "avatar", "index": 0, "k_stiff": 5}` (the fields of `POST /api/avatars/{index}`);
-//! an optional `"id"` is echoed in the reply. Server → client: `{"type": "accepted", ...}`,
+//! `{"type": "avatar", "index": 0, "k_stiff": 5}` (the fields of `POST /api/avatars/{index}`),
+//! `{"type": "scene", "preset": "handshake"}` (the fields of `POST /api/scene`); an optional
+//! `"id"` is echoed in the reply. Server → client: `{"type": "accepted", ...}`,
 //! `{"type": "error", "status": 429, "error": "...", "retry_after_s": 0.2}` and
 //! `{"type": "hit", "avatar": ..., "bone": ..., "item": ..., "impulse": ..., "direction": [x, y, z]}`.
 
@@ -226,8 +227,17 @@ fn command_reply(desk: &Desk, client: IpAddr, message: &Value) -> Result<Value, 
             reply["type"] = json!("avatar");
             Ok(reply)
         }
+        Some("scene") => {
+            let mut fields = message.as_object().cloned().unwrap_or_default();
+            for envelope in ["type", "id"] {
+                fields.remove(envelope);
+            }
+            let mut reply = desk.scene(caller, &fields)?.applied();
+            reply["type"] = json!("scene");
+            Ok(reply)
+        }
         Some(other) => Err(RequestError::bad_request(format!(
-            "unknown message type {other:?}: use throw, clear, trigger or avatar"
+            "unknown message type {other:?}: use throw, clear, trigger, avatar or scene"
         ))),
         None => Err(RequestError::bad_request(
             "a message needs a string \"type\"",

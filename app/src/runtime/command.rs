@@ -9,7 +9,7 @@ use pliant_avatar::Avatar;
 use pliant_scenes::SceneId;
 use pliant_sim::{Controller, SimConfig};
 
-use crate::api::{ApiCommand, AvatarControl, ExpressionOrder, ThrowOrder};
+use crate::api::{ApiCommand, AvatarControl, ExpressionOrder, SceneOrder, ThrowOrder};
 use crate::settings::SourceSetting;
 
 /// Which avatar slot a command is about: 0 = the first performer, 1 = the second.
@@ -118,6 +118,24 @@ impl Command {
         let method = control.method.map(|m| Command::SetController(slot, m));
         let expression = control.expression.map(|e| Command::SetExpression(slot, e));
         k.into_iter().chain(method).chain(expression).collect()
+    }
+
+    /// The command a scene request through the API becomes: play the preset (as the
+    /// Scenes panel would) or stop.
+    pub fn from_scene_order(order: SceneOrder) -> Command {
+        match order {
+            SceneOrder::Play(play) => Command::PlayScene(ScenePreset {
+                scene: play.scene,
+                subject_k_stiff: play.subject_k_stiff,
+                subject: if play.performer {
+                    SubjectMotion::Performer
+                } else {
+                    SubjectMotion::Scripted
+                },
+                looping: play.looping,
+            }),
+            SceneOrder::Stop => Command::StopScene,
+        }
     }
 }
 

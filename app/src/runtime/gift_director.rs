@@ -14,7 +14,7 @@ use super::notice::Notices;
 use super::snapshot::GiftView;
 use super::stage::Stage;
 use crate::api::{
-    ApiCommand, GiftItem, HitEvent, RuntimeEnd, SharedCatalogue, ThrowFrom, ThrowOrder,
+    ApiCommand, GiftItem, GiftTrigger, HitEvent, RuntimeEnd, SharedCatalogue, ThrowFrom, ThrowOrder,
 };
 use crate::sync::RwLockExt as _;
 
@@ -41,6 +41,11 @@ impl GiftDirector {
         self.queue = GiftQueue::new(self.queue.cap, QUEUE_SEED);
     }
 
+    /// The catalogue the items come from.
+    pub(crate) fn catalogue(&self) -> &SharedCatalogue {
+        &self.catalogue
+    }
+
     /// The cap on live objects.
     pub(crate) fn cap(&self) -> u32 {
         self.queue.cap
@@ -61,7 +66,7 @@ impl GiftDirector {
     ) {
         match command {
             Command::Throw(order) => {
-                let accepted = self.enqueue(&order, world, stage);
+                let accepted = self.enqueue(&order, None, world, stage);
                 if accepted < order.count {
                     notices.info(format!(
                         "{} of {} gifts fit under the cap of {}",
@@ -75,7 +80,7 @@ impl GiftDirector {
             }
             Command::Api(api) => {
                 for order in api.orders() {
-                    self.enqueue(order, world, stage);
+                    self.enqueue(order, api.trigger(), world, stage);
                 }
             }
             Command::SetObjectCap(cap) => {
@@ -87,10 +92,16 @@ impl GiftDirector {
         }
     }
 
-    fn enqueue(&mut self, order: &ThrowOrder, world: &World, stage: &Stage) -> u32 {
+    fn enqueue(
+        &mut self,
+        order: &ThrowOrder,
+        trigger: Option<&Arc<GiftTrigger>>,
+        world: &World,
+        stage: &Stage,
+    ) -> u32 {
         let live = world.stats().live_gifts as u32;
         let per = stage.bodies_per_throw();
-        self.queue.enqueue(order, world.time(), live, per)
+        self.queue.enqueue(order, trigger, world.time(), live, per)
     }
 
     fn trim_to_cap(&mut self, world: &mut World) {
@@ -106,16 +117,18 @@ impl GiftDirector {
     /// Spawns the throws that are due, before a step.
     pub(crate) fn spawn_due(&mut self, world: &mut World, stage: &Stage, notices: &Notices) {
         for throw in self.queue.take_due(world.time()) {
-            self.spawn_everywhere(&throw.item, throw.target, throw.from, world, stage, notices);
+            let aim = (throw.target, throw.from);
+            self.spawn_everywhere(&throw.item, throw.trigger, aim, world, stage, notices);
         }
     }
 
-    /// Spawns `item` at every body from `from`, aimed at `target`.
+    /// Spawns `item` (thrown by `trigger`, if one) at every body, aimed at the bone
+    /// `aim.0` from the side `aim.1`.
     fn spawn_everywhere(
         &mut self,
         item: &Arc<GiftItem>,
-        target: HumanoidBone,
-        from: ThrowFrom,
+        trigger: Option<Arc<GiftTrigger>>,
+        (target, from): (HumanoidBone, ThrowFrom),
         world: &mut World,
         stage: &Stage,
         notices: &Notices,
@@ -128,7 +141,7 @@ impl GiftDirector {
             }
             let spec = self.queue.spec_for(item, target_in_world, from);
             match world.spawn_gift(spec) {
-                Ok(id) => self.queue.spawned(id, Arc::clone(item)),
+                Ok(id) => self.queue.spawned(id, Arc::clone(item), trigger.clone()),
                 Err(e) => notices.error(format!("cannot spawn {}: {e}", item.name)),
             }
         }
@@ -156,8 +169,8 @@ impl GiftDirector {
         };
         self.spawn_everywhere(
             &item,
-            HumanoidBone::Head,
-            ThrowFrom::Above,
+            None,
+            (HumanoidBone::Head, ThrowFrom::Above),
             world,
             stage,
             notices,
@@ -191,7 +204,7 @@ impl GiftDirector {
         }) else {
             return;
         };
-        self.queue.spawned(id, item);
+        self.queue.spawned(id, item, None);
     }
 
     /// Reports the step's hits on performers to the API (a head hit makes the performer
@@ -211,7 +224,11 @@ impl GiftDirector {
             hits += 1;
             if let Some(item) = self.queue.item_of(hit.gift) {
                 let impulse = (hit.direction * hit.impulse).to_array();
-                api.publish_hit(HitEvent::new(name, hit.bone, item, impulse));
+                let event = HitEvent::new(name, hit.bone, item, impulse);
+                api.publish_hit(match self.queue.trigger_of(hit.gift) {
+                    Some(trigger) => event.with_trigger(trigger),
+                    None => event,
+                });
             }
         }
         hits

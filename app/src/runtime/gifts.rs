@@ -1,6 +1,7 @@
 //! Gifts between the API and the physics: throws are queued with their due times (barrages
 //! keep their rhythm), turned into bodies aimed at a bone when due, counted against the
-//! global cap on live objects, and remembered per sim id so hits name their item.
+//! global cap on live objects, and remembered per sim id so hits name their item and the
+//! trigger that threw it.
 
 use std::collections::{HashMap, VecDeque};
 use std::sync::Arc;
@@ -9,7 +10,7 @@ use glam::{Quat, Vec3};
 use pliant_avatar::HumanoidBone;
 use pliant_sim::{GiftCollider, GiftId, GiftSpec};
 
-use crate::api::{GiftItem, GiftShape, ThrowFrom, ThrowOrder};
+use crate::api::{GiftItem, GiftShape, GiftTrigger, ThrowFrom, ThrowOrder};
 
 /// How long a thrown object takes from the screen edge to its target, s.
 const FLIGHT_S: f32 = 0.45;
@@ -33,13 +34,22 @@ pub(crate) struct PendingThrow {
     pub target: HumanoidBone,
     /// From where.
     pub from: ThrowFrom,
+    /// The trigger that threw it, if one did.
+    pub trigger: Option<Arc<GiftTrigger>>,
+}
+
+/// What a live object is: its item, and the trigger that threw it (if one did).
+#[derive(Clone, Debug)]
+struct LiveGift {
+    item: Arc<GiftItem>,
+    trigger: Option<Arc<GiftTrigger>>,
 }
 
 /// The queue and the live-object book.
 #[derive(Debug)]
 pub(crate) struct GiftQueue {
     pending: Vec<PendingThrow>,
-    live: HashMap<GiftId, Arc<GiftItem>>,
+    live: HashMap<GiftId, LiveGift>,
     spawn_order: VecDeque<GiftId>,
     /// Most live objects.
     pub cap: u32,
@@ -63,12 +73,14 @@ impl GiftQueue {
         self.pending.len() as u32
     }
 
-    /// Queues an order's throws from sim time `now_s`, each spawning `bodies_per_throw`
-    /// objects (one per avatar shown); accepts only what fits under the cap with the
-    /// `live` objects and those already queued. Returns how many throws were accepted.
+    /// Queues an order's throws (thrown by `trigger`, if one) from sim time `now_s`, each
+    /// spawning `bodies_per_throw` objects (one per avatar shown); accepts only what fits
+    /// under the cap with the `live` objects and those already queued. Returns how many
+    /// throws were accepted.
     pub(crate) fn enqueue(
         &mut self,
         order: &ThrowOrder,
+        trigger: Option<&Arc<GiftTrigger>>,
         now_s: f64,
         live: u32,
         bodies_per_throw: u32,
@@ -96,6 +108,7 @@ impl GiftQueue {
                 item: Arc::clone(&order.item),
                 target: order.target,
                 from: order.from,
+                trigger: trigger.cloned(),
             });
         }
         accepted
@@ -117,9 +130,14 @@ impl GiftQueue {
         self.spawn_order.clear();
     }
 
-    /// Records a spawned object.
-    pub(crate) fn spawned(&mut self, id: GiftId, item: Arc<GiftItem>) {
-        self.live.insert(id, item);
+    /// Records a spawned object (thrown by `trigger`, if one).
+    pub(crate) fn spawned(
+        &mut self,
+        id: GiftId,
+        item: Arc<GiftItem>,
+        trigger: Option<Arc<GiftTrigger>>,
+    ) {
+        self.live.insert(id, LiveGift { item, trigger });
         self.spawn_order.push_back(id);
     }
 
@@ -139,7 +157,12 @@ impl GiftQueue {
 
     /// The item of a live object.
     pub(crate) fn item_of(&self, id: GiftId) -> Option<&Arc<GiftItem>> {
-        self.live.get(&id)
+        self.live.get(&id).map(|g| &g.item)
+    }
+
+    /// The trigger that threw a live object, if one did.
+    pub(crate) fn trigger_of(&self, id: GiftId) -> Option<&Arc<GiftTrigger>> {
+        self.live.get(&id).and_then(|g| g.trigger.as_ref())
     }
 
     /// A concrete side for `from` (random picks one).
@@ -249,13 +272,13 @@ mod tests {
     #[test]
     fn barrages_keep_their_rhythm_and_respect_the_cap() {
         let mut queue = GiftQueue::new(10, 1);
-        assert_eq!(queue.enqueue(&order(4, 0.1), 2.0, 3, 1), 4);
+        assert_eq!(queue.enqueue(&order(4, 0.1), None, 2.0, 3, 1), 4);
         assert_eq!(queue.queued(), 4);
         // 3 live + 4 queued: 3 more fit under 10.
-        assert_eq!(queue.enqueue(&order(50, 0.1), 2.0, 3, 1), 3);
+        assert_eq!(queue.enqueue(&order(50, 0.1), None, 2.0, 3, 1), 3);
         // Mirrored on two avatars every throw takes two places.
         let mut twin = GiftQueue::new(10, 1);
-        assert_eq!(twin.enqueue(&order(50, 0.1), 0.0, 0, 2), 5);
+        assert_eq!(twin.enqueue(&order(50, 0.1), None, 0.0, 0, 2), 5);
         assert!(queue.take_due(2.49).is_empty());
         assert_eq!(queue.take_due(2.5).len(), 2, "the first of each order");
         assert_eq!(queue.take_due(2.65).len(), 2);
@@ -285,12 +308,29 @@ mod tests {
     }
 
     #[test]
+    fn spawned_gifts_remember_their_trigger() {
+        let mut queue = GiftQueue::new(10, 5);
+        let trigger = Arc::new(GiftTrigger::new("Rain", &["box"], 2, 0.1, ThrowFrom::Above));
+        assert_eq!(queue.enqueue(&order(2, 0.1), Some(&trigger), 0.0, 0, 1), 2);
+        let due = queue.take_due(1.0);
+        assert!(due.iter().all(|t| t.trigger.as_ref() == Some(&trigger)));
+        queue.spawned(GiftId(7), Arc::clone(&due[0].item), due[0].trigger.clone());
+        queue.spawned(GiftId(8), Arc::clone(&due[1].item), None);
+        assert_eq!(
+            queue.trigger_of(GiftId(7)).map(|t| t.name.as_str()),
+            Some("Rain")
+        );
+        assert!(queue.trigger_of(GiftId(8)).is_none());
+        assert!(queue.item_of(GiftId(8)).is_some());
+    }
+
+    #[test]
     fn the_oldest_goes_when_the_cap_is_reached() {
         let mut queue = GiftQueue::new(2, 4);
         let item = order(1, 0.0).item;
-        queue.spawned(GiftId(1), Arc::clone(&item));
+        queue.spawned(GiftId(1), Arc::clone(&item), None);
         assert_eq!(queue.over_cap(|_| true), None);
-        queue.spawned(GiftId(2), Arc::clone(&item));
+        queue.spawned(GiftId(2), Arc::clone(&item), None);
         assert_eq!(queue.over_cap(|_| true), Some(GiftId(1)));
         assert!(queue.item_of(GiftId(1)).is_none());
         assert!(queue.item_of(GiftId(2)).is_some());

@@ -203,6 +203,11 @@ impl LiveScene {
         })
     }
 
+    /// The scene's name (`handshake`), as `/api/state` shows it.
+    pub(crate) fn name(&self) -> &'static str {
+        self.preset.scene.name()
+    }
+
     /// The scene's title for names and notices.
     pub(crate) fn title(&self) -> &'static str {
         self.preset.scene.title()

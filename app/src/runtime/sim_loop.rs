@@ -153,6 +153,9 @@ impl SimLoop {
                     self.apply(command)?;
                 }
             }
+            Command::Api(ApiCommand::Scene(order)) => {
+                self.apply(Command::from_scene_order(order))?
+            }
             command @ (Command::Throw(_)
             | Command::Api(_)
             | Command::ClearGifts
@@ -250,6 +253,7 @@ impl SimLoop {
             queued: self.gifts.queued(&self.stage),
             object_cap: self.gifts.cap(),
             vmc_out: self.vmc.target_label(),
+            scene: self.scene.as_ref().map(|s| s.name().to_owned()),
         };
         self.publisher
             .publish(&self.world, output, now_s, &mut self.channels.api);

@@ -31,6 +31,8 @@ pub(crate) struct StepOutput {
     pub object_cap: u32,
     /// Where the VMC sender sends, if it runs.
     pub vmc_out: Option<String>,
+    /// The scene preset playing, by name.
+    pub scene: Option<String>,
 }
 
 /// The crashes the supervisor recovered from.
@@ -163,6 +165,7 @@ impl StatsPublisher {
             sim: SimHealth::Running,
             sim_restarts: self.crashes.count,
             sim_error: self.crashes.last.clone(),
+            scene: output.scene,
         });
         self.seq += 1;
         self.cell.publish(Snapshot {
