@@ -445,3 +445,50 @@ async fn lan_mode_needs_no_token_and_keeps_the_rate_limit() {
     );
     assert_eq!(response.status, 403);
 }
+
+/// The real runtime: a trigger's box falls on the avatar's head, and the hit on `/events`
+/// names the trigger that threw it.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn the_runtime_names_the_trigger_on_its_hits() {
+    let settings = pliant_app::settings::Settings {
+        api: unlimited(),
+        ..pliant_app::settings::Settings::default()
+    };
+    let server = tokio::task::spawn_blocking(move || api_support::headless(settings))
+        .await
+        .expect("starts");
+    let tits = server.tits_addr().expect("T.I.T.S. up");
+    let mut events = connect(tits, "/events").await;
+    let mut socket = connect(tits, "/websocket").await;
+    let reply = replay(
+        &mut socket,
+        csharp(
+            "r-1",
+            "TITSTriggerActivateRequest",
+            json!({ "triggerId": "Drop box" }),
+        ),
+    )
+    .await;
+    assert_eq!(
+        reply["messageType"], "TITSTriggerActivateResponse",
+        "{reply}"
+    );
+    let deadline = tokio::time::Instant::now() + std::time::Duration::from_secs(20);
+    let hit = loop {
+        let left = deadline.saturating_duration_since(tokio::time::Instant::now());
+        let Ok(Some(event)) = tokio::time::timeout(left, next_json(&mut events)).await else {
+            break None;
+        };
+        if event["messageType"] == "TITSHitEvent" {
+            break Some(event);
+        }
+    };
+    let hit = hit.expect("the dropped box hits within 20 s");
+    assert_eq!(hit["data"]["itemName"], "Box");
+    assert_eq!(hit["data"]["triggerName"], "Drop box");
+    assert_ne!(hit["data"]["triggerID"], NO_TRIGGER_ID);
+    assert!(hit["data"]["strength"].as_f64().is_some_and(|s| s > 0.0));
+    tokio::task::spawn_blocking(move || server.shutdown())
+        .await
+        .expect("stops");
+}
