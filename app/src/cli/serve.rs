@@ -8,7 +8,7 @@ use pliant_input::vmc::BoneSpace;
 use crate::runtime::{AvatarChoice, ServeOptions, UnusableAvatar, serve_headless};
 
 use super::output::CliError;
-use crate::settings::VmcOutTarget;
+use crate::settings::{Settings, VmcOutTarget};
 
 /// Arguments of `pliant serve`.
 #[derive(Debug, clap::Args)]
@@ -32,6 +32,10 @@ pub struct ServeArgs {
     /// Accept VMC from other machines (listen on every interface, not only 127.0.0.1).
     #[arg(long)]
     pub vmc_lan: bool,
+    /// Open the T.I.T.S. socket to the LAN without a token (T.I.T.S. clients cannot send
+    /// one): anyone on the network can throw; rate limits stay on.
+    #[arg(long)]
+    pub tits_lan: bool,
     /// Send the simulated avatar over VMC to HOST:PORT (without a value 127.0.0.1:39539,
     /// where VSeeFace, Warudo, VNyan and VMagicMirror listen).
     #[arg(
@@ -44,6 +48,21 @@ pub struct ServeArgs {
     /// Send VRM 1.0 bones in the normalized rig instead of the file's own rest.
     #[arg(long, requires = "vmc_out")]
     pub vmc_out_normalized: bool,
+}
+
+/// The settings file with the T.I.T.S. socket's LAN mode on, when `--tits-lan` asks for it
+/// (`None` lets the server read the file itself).
+fn lan_settings(tits_lan: bool) -> Result<Option<Settings>, CliError> {
+    if !tits_lan {
+        return Ok(None);
+    }
+    let mut settings = match Settings::default_path() {
+        Some(path) => Settings::load(&path)
+            .map_err(|e| CliError::from(anyhow::Error::from(e).context("reading the settings")))?,
+        None => Settings::default(),
+    };
+    settings.api.tits_lan = true;
+    Ok(Some(settings))
 }
 
 /// The `--vmc-out` target, the host name resolved.
@@ -78,6 +97,7 @@ pub fn run(args: &ServeArgs) -> Result<(), CliError> {
         vmc_port: args.vmc_port,
         vmc_lan: args.vmc_lan,
         vmc_out: vmc_out_target(args)?,
+        settings: lan_settings(args.tits_lan)?,
         ..ServeOptions::default()
     })
     .map_err(|e| match e.downcast_ref::<UnusableAvatar>() {

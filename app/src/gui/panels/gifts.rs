@@ -213,6 +213,13 @@ impl GiftsPanel {
                 if let Some(tits) = api.tits_addr() {
                     ui.label(format!("T.I.T.S. ws://{tits}/websocket"));
                 }
+                if api.tits_lan() {
+                    ui.colored_label(
+                        egui::Color32::from_rgb(230, 160, 40),
+                        "Warning: the T.I.T.S. socket is open to the LAN without a token: anyone on \
+                         this network can throw (rate limits still apply).",
+                    );
+                }
                 ui.hyperlink_to("Viewer page", api.viewer_url());
                 if let Some(token) = api.token() {
                     ui.label(format!("Token: {token}"));
@@ -233,6 +240,13 @@ impl GiftsPanel {
             ui.label("T.I.T.S. port");
             api_changed |= ui.add(egui::DragValue::new(&mut api.tits_port)).changed();
         });
+        api_changed |= ui
+            .checkbox(&mut api.tits_lan, "T.I.T.S. from LAN (no token)")
+            .on_hover_text(
+                "Lets T.I.T.S. clients on other machines connect; they cannot send a token, \
+                 so anyone on the network can throw. Rate limits stay on.",
+            )
+            .changed();
         ui.horizontal(|ui| {
             ui.label("Item cooldown (s)");
             api_changed |= ui
