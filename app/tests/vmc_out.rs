@@ -20,7 +20,7 @@ use pliant_avatar::{Avatar, mannequin};
 use pliant_input::vmc::sender::PRESETS;
 use pliant_input::vmc::unity_bones::unity_name;
 use pliant_input::vmc::{DEFAULT_MAX_DATAGRAM, VmcReceiver, VmcReceiverConfig};
-use pliant_testkit::require;
+use pliant_testkit::{python, python_has, require};
 
 /// The built-in avatar, as the server loads it.
 fn default_avatar() -> Avatar {
@@ -155,21 +155,6 @@ fn the_runtime_sends_bones_root_and_expressions_to_pliants_own_receiver() {
     receiver.stop();
 }
 
-/// The Python with python-osc: `$PLIANT_PYTHON` (`.ci/run` points it at its virtual
-/// environment, since Debian's system Python refuses `pip install`), else `python3`.
-fn python() -> std::ffi::OsString {
-    std::env::var_os("PLIANT_PYTHON")
-        .filter(|p| !p.is_empty())
-        .unwrap_or_else(|| "python3".into())
-}
-
-fn python_osc_available() -> bool {
-    Command::new(python())
-        .args(["-c", "import pythonosc"])
-        .output()
-        .is_ok_and(|o| o.status.success())
-}
-
 fn free_tcp_port() -> u16 {
     let listener = TcpListener::bind("127.0.0.1:0").expect("a free port");
     listener.local_addr().expect("address").port()
@@ -201,7 +186,7 @@ impl Drop for Reap {
 fn serve_headless_vmc_out_reaches_a_python_osc_receiver() {
     let test = "serve_headless_vmc_out_reaches_a_python_osc_receiver";
     if !require(
-        python_osc_available(),
+        python_has("pythonosc"),
         test,
         "python3 with python-osc (a venv with python-osc; PLIANT_PYTHON names its python)",
     ) {

@@ -13,25 +13,10 @@ use pliant_input::recording::frames::{FrameFileHeader, FrameRecorder, read_frame
 use pliant_input::recording::packets::{read_packet_log, replay_into_state};
 use pliant_input::vmc::{VmcReceiver, VmcReceiverConfig, VmcState};
 use pliant_input::{Liveness, TrackingSource};
-use pliant_testkit::require;
+use pliant_testkit::{python, python_has, require};
 
 const FRAMES: usize = 30;
 const GARBAGE: usize = 1000;
-
-/// The Python with python-osc: `$PLIANT_PYTHON` (`.ci/run` points it at its virtual
-/// environment, since Debian's system Python refuses `pip install`), else `python3`.
-fn python() -> std::ffi::OsString {
-    std::env::var_os("PLIANT_PYTHON")
-        .filter(|p| !p.is_empty())
-        .unwrap_or_else(|| "python3".into())
-}
-
-fn python_osc_available() -> bool {
-    Command::new(python())
-        .args(["-c", "import pythonosc"])
-        .output()
-        .is_ok_and(|o| o.status.success())
-}
 
 fn peer_script() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/peers/vmc_sender.py")
@@ -48,7 +33,7 @@ fn assert_near(actual: Vec3, expected: Vec3, what: &str) {
 fn python_osc_performer_is_decoded_in_our_world() {
     let test = "python_osc_performer_is_decoded_in_our_world";
     if !require(
-        python_osc_available(),
+        python_has("pythonosc"),
         test,
         "python3 with python-osc (a venv with python-osc; PLIANT_PYTHON names its python)",
     ) {

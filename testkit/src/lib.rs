@@ -34,6 +34,25 @@ pub fn require(available: bool, test: &str, resource: &str) -> bool {
     false
 }
 
+/// The environment variable naming the Python the tests run their peers with.
+pub const PYTHON_VAR: &str = "PLIANT_PYTHON";
+
+/// The Python for test peers: `$PLIANT_PYTHON` (`.ci/run` points it at its virtual
+/// environment, since Debian's system Python refuses `pip install`), else `python3`.
+pub fn python() -> std::ffi::OsString {
+    std::env::var_os(PYTHON_VAR)
+        .filter(|p| !p.is_empty())
+        .unwrap_or_else(|| "python3".into())
+}
+
+/// Whether [`python`] runs and can import `module` (`"pythonosc"`).
+pub fn python_has(module: &str) -> bool {
+    std::process::Command::new(python())
+        .args(["-c", &format!("import {module}")])
+        .output()
+        .is_ok_and(|o| o.status.success())
+}
+
 /// The project's `../shared` folder (test models, mocap), found from the workspace root.
 pub fn shared_dir() -> Option<PathBuf> {
     let root = workspace_root();
