@@ -13,6 +13,7 @@ use tokio::sync::broadcast;
 use super::catalogue::{GiftItem, GiftTrigger, SharedCatalogue};
 use super::command::ApiCommand;
 use super::control::ActiveExpression;
+use crate::collab::LinkStatus;
 use crate::sync::RwLockExt as _;
 
 /// Commands that may wait for the runtime before the API answers 503 "busy".
@@ -46,6 +47,13 @@ pub struct AvatarStatus {
     /// The expression set through the API that shows now, if any.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub expression: Option<ActiveExpression>,
+    /// How far the simulated body is from its tracked pose (largest joint distance), m: a
+    /// push, a hit or a touch shows here.
+    #[serde(default)]
+    pub displacement_m: f32,
+    /// The slots of the other avatars it touches now.
+    #[serde(default)]
+    pub touching: Vec<usize>,
 }
 
 /// Whether the simulation thread runs (`GET /api/state`'s `sim`).
@@ -88,6 +96,9 @@ pub struct ApiState {
     /// The scene preset playing (its name, `handshake`), or `None` (`null`).
     #[serde(default)]
     pub scene: Option<String>,
+    /// The collab link, when this pliant hosts or joins one.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub collab: Option<LinkStatus>,
 }
 
 impl Default for ApiState {
@@ -103,6 +114,7 @@ impl Default for ApiState {
             sim_restarts: 0,
             sim_error: None,
             scene: None,
+            collab: None,
         }
     }
 }

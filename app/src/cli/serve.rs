@@ -5,7 +5,7 @@ use std::path::PathBuf;
 
 use pliant_input::vmc::BoneSpace;
 
-use crate::runtime::{AvatarChoice, ServeOptions, UnusableAvatar, serve_headless};
+use crate::runtime::{AvatarChoice, CollabChoice, ServeOptions, UnusableAvatar, serve_headless};
 
 use super::output::CliError;
 use crate::settings::{Settings, VmcOutTarget};
@@ -48,6 +48,20 @@ pub struct ServeArgs {
     /// Send VRM 1.0 bones in the normalized rig instead of the file's own rest.
     #[arg(long, requires = "vmc_out")]
     pub vmc_out_normalized: bool,
+    /// Host a two-PC collab on this UDP port: a guest's performer joins this scene as the
+    /// second avatar, and the simulated scene is sent back to it.
+    #[arg(long, value_name = "PORT", conflicts_with = "collab_join")]
+    pub collab_host: Option<u16>,
+    /// Join the collab hosted at HOST:PORT: this performer is simulated there, and the
+    /// host's scene is shown here.
+    #[arg(long, value_name = "HOST:PORT")]
+    pub collab_join: Option<String>,
+    /// Host the collab for other PCs (every interface, not only 127.0.0.1); needs a token.
+    #[arg(long, requires = "collab_host")]
+    pub collab_lan: bool,
+    /// The collab token a host requires (default: the API token) and a guest presents.
+    #[arg(long, value_name = "TOKEN")]
+    pub collab_token: Option<String>,
 }
 
 /// The settings file with the T.I.T.S. socket's LAN mode on, when `--tits-lan` asks for it
@@ -97,6 +111,15 @@ pub fn run(args: &ServeArgs) -> Result<(), CliError> {
         vmc_port: args.vmc_port,
         vmc_lan: args.vmc_lan,
         vmc_out: vmc_out_target(args)?,
+        collab: match (args.collab_host, &args.collab_join) {
+            (Some(port), _) => Some(CollabChoice::Host {
+                port,
+                lan: args.collab_lan,
+            }),
+            (None, Some(host)) => Some(CollabChoice::Join(host.clone())),
+            (None, None) => None,
+        },
+        collab_token: args.collab_token.clone(),
         settings: lan_settings(args.tits_lan)?,
         ..ServeOptions::default()
     })

@@ -14,7 +14,7 @@ use super::command::{FilePurpose, UiCommand};
 use super::jobs::{JobResult, Jobs};
 use super::options::GuiOptions;
 use super::panels::{
-    AvatarPanel, GiftsPanel, InputPanel, LogPanel, OutputPanel, PanelCx, PhysicsPanel, ScenesPanel,
+    AvatarPanel, CollabPanel, GiftsPanel, InputPanel, LogPanel, OutputPanel, PanelCx, PhysicsPanel, ScenesPanel,
     StatsPanel,
 };
 use super::startup::StartSettings;
@@ -52,6 +52,7 @@ pub struct PliantApp {
     physics_panel: PhysicsPanel,
     scenes_panel: ScenesPanel,
     output_panel: OutputPanel,
+    collab_panel: CollabPanel,
     gifts_panel: GiftsPanel,
     stats_panel: StatsPanel,
     log_panel: LogPanel,
@@ -148,6 +149,7 @@ impl PliantApp {
             physics_panel: PhysicsPanel,
             scenes_panel: ScenesPanel::default(),
             output_panel: OutputPanel::default(),
+            collab_panel: CollabPanel::default(),
             gifts_panel: GiftsPanel::default(),
             stats_panel: StatsPanel,
             log_panel: LogPanel::default(),
@@ -281,6 +283,7 @@ impl PliantApp {
             Tab::Physics => self.physics_panel.ui(ui, &mut cx),
             Tab::Scenes => self.scenes_panel.ui(ui, &mut cx),
             Tab::Output => self.output_panel.ui(ui, &mut cx, self.stream.open),
+            Tab::Collab => self.collab_panel.ui(ui, &mut cx),
             Tab::Gifts => self.gifts_panel.ui(ui, &mut cx),
             Tab::Stats => self.stats_panel.ui(ui, &mut cx),
             Tab::Log => {
@@ -498,6 +501,17 @@ impl PliantApp {
                 }
             }
             UiCommand::SaveSettings => self.mark_dirty(),
+            UiCommand::StartCollab { choice, token } => {
+                let name = self
+                    .runtime
+                    .snapshot()
+                    .and_then(|s| s.avatars.first().map(|a| a.name.clone()))
+                    .unwrap_or_else(|| "guest".into());
+                match choice.open(token, &name, self.runtime.clock()) {
+                    Ok(link) => self.runtime.send(Command::StartCollab(Arc::new(link))),
+                    Err(e) => self.message(Notice::Error(format!("{e:#}"))),
+                }
+            }
             UiCommand::SetCamera(shot) => self.set_camera(shot),
             UiCommand::RecallCameraSlot(slot) => match self.settings.stream.camera_slot(slot) {
                 Some(shot) => self.set_camera(shot),

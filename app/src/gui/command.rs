@@ -6,7 +6,7 @@
 use std::path::PathBuf;
 
 use crate::api::UserItemSpec;
-use crate::runtime::{Command, Slot};
+use crate::runtime::{CollabChoice, Command, Slot};
 
 /// Which file a dialog picks.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -57,6 +57,13 @@ pub enum UiCommand {
     RecallCameraSlot(usize),
     /// Save the current camera in a slot (0-based).
     StoreCameraSlot(usize),
+    /// Host or join a two-PC collab (the link opens here, then goes to the sim thread).
+    StartCollab {
+        /// Host or join.
+        choice: CollabChoice,
+        /// The token to require (host) or present (guest).
+        token: Option<String>,
+    },
 }
 
 impl From<Command> for UiCommand {

@@ -8,18 +8,20 @@ pub(crate) enum Tab {
     Physics,
     Scenes,
     Output,
+    Collab,
     Gifts,
     Stats,
     Log,
 }
 
 impl Tab {
-    pub(crate) const ALL: [Tab; 8] = [
+    pub(crate) const ALL: [Tab; 9] = [
         Tab::Avatar,
         Tab::Input,
         Tab::Physics,
         Tab::Scenes,
         Tab::Output,
+        Tab::Collab,
         Tab::Gifts,
         Tab::Stats,
         Tab::Log,
@@ -32,6 +34,7 @@ impl Tab {
             Tab::Physics => "Physics",
             Tab::Scenes => "Scenes",
             Tab::Output => "Output",
+            Tab::Collab => "Collab",
             Tab::Gifts => "Gifts",
             Tab::Stats => "Stats",
             Tab::Log => "Log",

@@ -9,6 +9,7 @@ use pliant_avatar::Avatar;
 use pliant_scenes::SceneId;
 use pliant_sim::{Controller, SimConfig};
 
+use crate::collab::CollabLink;
 use crate::api::{ApiCommand, AvatarControl, ExpressionOrder, SceneOrder, ThrowOrder};
 use crate::settings::SourceSetting;
 
@@ -96,6 +97,10 @@ pub enum Command {
     StopScene,
     /// Starts (`Some`) or stops the VMC sender.
     SetVmcOutput(Option<crate::settings::VmcOutTarget>),
+    /// Hosts or joins a collab over this started link (replacing any running one).
+    StartCollab(Arc<CollabLink>),
+    /// Ends the collab.
+    StopCollab,
     /// Turns automatic blinking on or off.
     SetAutoBlink(bool),
     /// Toggles a held expression (hotkeys), by VRM 1.0 name.

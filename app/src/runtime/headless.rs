@@ -1,15 +1,18 @@
 //! `pliant serve --headless`: the sim, the inputs and the gift API with no window (tests, or
 //! a streaming PC that renders elsewhere through the VMC sender).
 
-use std::net::SocketAddr;
+use std::net::{IpAddr, Ipv4Addr, SocketAddr};
 use std::path::PathBuf;
+use std::sync::Arc;
 use std::time::Duration;
 
 use anyhow::Context as _;
 
 use super::avatar_file::load_avatar;
+use super::command::Command;
 use super::handle::{Runtime, RuntimeOptions};
 use super::notice::Notice;
+use crate::collab::CollabLink;
 use crate::settings::{
     Settings, SourceSetting, VmcOutTarget, check_not_own_input, is_this_host, vmc_input_port,
 };
@@ -41,6 +44,21 @@ impl AvatarChoice {
     }
 }
 
+/// A two-PC collab for the headless server to host or join.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum CollabChoice {
+    /// Host on this UDP port (0: any free one), on 127.0.0.1, or on every interface with
+    /// `lan` (which needs a token).
+    Host {
+        /// The port.
+        port: u16,
+        /// Listen beyond this PC.
+        lan: bool,
+    },
+    /// Join the host at `HOST:PORT`.
+    Join(String),
+}
+
 /// Options of the headless server (clap-free; the CLI maps its flags onto these).
 #[derive(Clone, Debug)]
 pub struct ServeOptions {
@@ -61,6 +79,11 @@ pub struct ServeOptions {
     pub settings: Option<Settings>,
     /// Stop after this long (`None` = run until the process ends).
     pub run_for: Option<Duration>,
+    /// Host or join a collab.
+    pub collab: Option<CollabChoice>,
+    /// The collab token: a host requires it of its guest (default: the API token), a
+    /// guest presents it.
+    pub collab_token: Option<String>,
 }
 
 impl Default for ServeOptions {
@@ -74,6 +97,8 @@ impl Default for ServeOptions {
             vmc_out: None,
             settings: None,
             run_for: None,
+            collab: None,
+            collab_token: None,
         }
     }
 }
@@ -82,6 +107,8 @@ impl Default for ServeOptions {
 #[derive(Debug)]
 pub struct HeadlessServer {
     runtime: Runtime,
+    /// Where the collab socket is bound, when one runs.
+    collab_addr: Option<SocketAddr>,
 }
 
 impl HeadlessServer {
@@ -120,7 +147,17 @@ impl HeadlessServer {
         if let Some(error) = runtime.api_error() {
             anyhow::bail!("{error}");
         }
-        Ok(HeadlessServer { runtime })
+        let mut collab_addr = None;
+        if let Some(choice) = &options.collab {
+            let token = options.collab_token.clone().or(settings.api.token.clone());
+            let link = choice.open(token, &avatar_name(&options.avatar), runtime.clock())?;
+            collab_addr = link.local_addr();
+            runtime.send(Command::StartCollab(Arc::new(link)));
+        }
+        Ok(HeadlessServer {
+            runtime,
+            collab_addr,
+        })
     }
 
     /// The runtime (send commands, read snapshots).
@@ -138,9 +175,51 @@ impl HeadlessServer {
         self.runtime.api().and_then(|s| s.tits_addr())
     }
 
+    /// Where the collab socket is bound (host: where guests join), when one runs.
+    pub fn collab_addr(&self) -> Option<SocketAddr> {
+        self.collab_addr
+    }
+
     /// Stops everything.
     pub fn shutdown(self) {
         self.runtime.shutdown();
+    }
+}
+
+impl CollabChoice {
+    /// Opens the link this choice names: a host requires `token` of its guest (and cannot
+    /// host beyond loopback without one), a guest presents it and introduces itself as
+    /// `name`.
+    pub fn open(
+        &self,
+        token: Option<String>,
+        name: &str,
+        clock: pliant_input::SourceClock,
+    ) -> anyhow::Result<CollabLink> {
+        match self {
+            CollabChoice::Host { port, lan } => {
+                let ip = if *lan {
+                    IpAddr::V4(Ipv4Addr::UNSPECIFIED)
+                } else {
+                    IpAddr::V4(Ipv4Addr::LOCALHOST)
+                };
+                CollabLink::host(SocketAddr::new(ip, *port), token, clock)
+                    .context("hosting the collab")
+            }
+            CollabChoice::Join(host) => {
+                CollabLink::join(host, token, name.to_owned(), clock).context("joining the collab")
+            }
+        }
+    }
+}
+
+/// The name a guest introduces itself with.
+fn avatar_name(choice: &AvatarChoice) -> String {
+    match choice {
+        AvatarChoice::Default => "default".into(),
+        AvatarChoice::File(path) => path
+            .file_stem()
+            .map_or_else(|| "guest".into(), |s| s.to_string_lossy().into_owned()),
     }
 }
 
@@ -167,6 +246,15 @@ pub fn serve_headless(options: ServeOptions) -> anyhow::Result<()> {
         if let Some(token) = api.token() {
             eprintln!("pliant: API token {token}");
         }
+    }
+    match (&options.collab, server.collab_addr()) {
+        (Some(CollabChoice::Host { .. }), Some(addr)) => {
+            eprintln!("pliant: hosting a collab on udp://{addr}");
+        }
+        (Some(CollabChoice::Join(host)), _) => {
+            eprintln!("pliant: joining the collab at udp://{host}");
+        }
+        _ => {}
     }
     if let Some(target) = options.vmc_out {
         eprintln!(

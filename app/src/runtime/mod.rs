@@ -8,7 +8,8 @@
 //! and holds the channels' far ends. On the sim thread, the sim loop sequences parts that
 //! each own their state: the stage (the performer slots: avatar, input source, IK,
 //! calibration, recording, bodies), the gift director (throw queue, object cap, hits), the
-//! live scene (a §4.2 preset while one plays), the VMC output and the stats publisher (rates,
+//! live scene (a §4.2 preset while one plays), the collab session (host or guest of a
+//! two-PC collab), the VMC output and the stats publisher (rates,
 //! latency, the snapshot and the API state). [`Command`] and the snapshot types are plain
 //! data that import nothing from the sim thread's parts.
 //!
@@ -27,7 +28,9 @@
 //! ```
 
 mod avatar_file;
+mod collab_session;
 mod command;
+mod contact;
 mod expressions;
 mod gift_director;
 mod gifts;
@@ -49,7 +52,8 @@ mod vmc_output;
 pub use avatar_file::{AvatarLoadError, file_label, load_avatar};
 pub use command::{Command, FallingObject, Playback, ScenePreset, Slot, SubjectMotion};
 pub use handle::{ApiNotStarted, Runtime, RuntimeOptions};
-pub use headless::{AvatarChoice, HeadlessServer, ServeOptions, UnusableAvatar, serve_headless};
+pub use headless::{
+    AvatarChoice, CollabChoice, HeadlessServer, ServeOptions, UnusableAvatar, serve_headless};
 pub use latency::LatencyProbe;
 pub use notice::Notice;
 pub use snapshot::{

@@ -15,11 +15,13 @@ use pliant_ik::{
 use pliant_input::{SourceClock, StiffnessMapping, TrackingFrame};
 use pliant_sim::{AvatarConfig, AvatarId, Controller, SimConfig, SimError, World};
 
+use super::contact;
 use super::expressions::Expressions;
 use super::recorder::{InputRecorder, RecordError};
 use super::snapshot::{AvatarView, SourceView};
 use super::source::{InputSource, Sample, SourceError};
 use crate::api::K_STIFF_RANGE;
+use crate::collab::CollabLink;
 use crate::settings::SourceSetting;
 
 /// Why a performer's body could not be put in the world.
@@ -135,6 +137,8 @@ pub(crate) struct Performer {
     was_live: bool,
     /// The tracking sims must restart at the input (a new source, or one that came back).
     resync_pending: bool,
+    /// The newest tracked pose, avatar-local (before placement): what the bodies follow.
+    pub target_pose: Option<Pose>,
 }
 
 impl Performer {
@@ -224,6 +228,7 @@ impl Performer {
             packets_per_s: 0.0,
             was_live: false,
             resync_pending: true,
+            target_pose: None,
             avatar,
         }
     }
@@ -302,6 +307,25 @@ impl Performer {
         Ok(())
     }
 
+    /// Makes this slot the collab guest's performer, read from `link`.
+    pub(crate) fn set_remote_source(&mut self, link: Arc<CollabLink>) {
+        self.source = InputSource::Collab(link);
+        self.source_setting = SourceSetting::Idle;
+        self.velocity.reset();
+        self.last_frame = None;
+        self.last_frame_time = f64::NEG_INFINITY;
+        self.resync_pending = true;
+    }
+
+    /// Sets the manual k_stiff (clamped to the range) and takes it off the trigger.
+    pub(crate) fn set_k_manual(&mut self, k: f32) {
+        if k.is_finite() {
+            self.k_manual = k.clamp(K_STIFF_RANGE.0, K_STIFF_RANGE.1);
+            self.k_from_trigger = false;
+            self.k_stiff = self.k_manual;
+        }
+    }
+
     /// Reads the source at source time `now_s` and gives every body its target at world
     /// time `world_time`.
     pub(crate) fn drive(&mut self, world: &mut World, now_s: f64) {
@@ -329,6 +353,7 @@ impl Performer {
         let Some((pose, velocity)) = solved.map(|s| (s.pose, s.velocity)) else {
             return;
         };
+        self.target_pose = Some(pose.clone());
         self.update_k_stiff(world);
         let resync = std::mem::take(&mut self.resync_pending);
         for body in &self.bodies {
@@ -513,6 +538,15 @@ impl Performer {
                 total_mass_kg,
                 p_ratio: self.sim.weak.p_ratio,
                 source: source.clone(),
+                displacement_m: self.target_pose.as_ref().map_or(0.0, |target| {
+                    contact::displacement_m(
+                        &self.avatar.skeleton,
+                        &body.pose,
+                        target,
+                        body.placement,
+                    )
+                }),
+                touching: Vec::new(),
             })
             .collect()
     }

@@ -318,6 +318,9 @@ impl LiveScene {
                         recording: false,
                         scale: 1.0,
                     },
+                    // The scenes report their contact through `pliant eval scenes`.
+                    displacement_m: 0.0,
+                    touching: Vec::new(),
                 }
             })
             .collect()

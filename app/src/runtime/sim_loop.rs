@@ -13,9 +13,13 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::mpsc::{Receiver, RecvTimeoutError};
 use std::time::{Duration, Instant};
 
+use std::sync::Arc;
+
+use pliant_avatar::Avatar;
 use pliant_input::SourceClock;
 use pliant_sim::{World, WorldConfig};
 
+use super::collab_session::CollabSession;
 use super::command::{Command, ScenePreset};
 use super::gift_director::GiftDirector;
 use super::notice::{Notice, Notices};
@@ -24,6 +28,7 @@ use super::stage::{AvatarSource, Stage, StageChange};
 use super::stats_publisher::{StatsPublisher, StepOutput};
 use super::vmc_output::VmcOutput;
 use crate::api::{ApiCommand, RuntimeEnd, SimHealth};
+use crate::collab::{CollabLink, Role};
 
 /// When the sim is this far behind its schedule it skips ahead instead of catching up.
 const MAX_BEHIND: Duration = Duration::from_millis(100);
@@ -48,6 +53,8 @@ pub(crate) struct SimLoop {
     gifts: GiftDirector,
     /// The §4.2 scene preset being played.
     scene: Option<LiveScene>,
+    /// The two-PC collab, host or guest, while one runs.
+    collab: Option<CollabSession>,
     vmc: VmcOutput,
     publisher: StatsPublisher,
     channels: SimChannels,
@@ -70,6 +77,7 @@ impl SimLoop {
             stage,
             gifts,
             scene: None,
+            collab: None,
             vmc: VmcOutput::off(),
             publisher,
             channels,
@@ -118,6 +126,9 @@ impl SimLoop {
             self.apply(Command::Api(command))?;
         }
         let now_s = self.clock.now();
+        if let Some(collab) = &mut self.collab {
+            collab.before_drive(&mut self.stage);
+        }
         self.stage.drive(&mut self.world, now_s);
         self.drive_scene();
         self.gifts
@@ -145,9 +156,28 @@ impl SimLoop {
         match command {
             Command::Shutdown => return ControlFlow::Break(()),
             Command::CrashForTest => panic!("crash injected by Command::CrashForTest"),
+            Command::PlayScene(_) | Command::Throw(_) | Command::Api(ApiCommand::Scene(_))
+                if self.is_guest() =>
+            {
+                notices.error(
+                    "this pliant is a collab guest: scenes and gifts play on the host".to_owned(),
+                );
+            }
+            Command::Api(
+                ApiCommand::Throw(_) | ApiCommand::Barrage(_) | ApiCommand::ActivateTrigger { .. },
+            ) if self.is_guest() => {
+                notices.error("this pliant is a collab guest: throw gifts on the host".to_owned());
+            }
             Command::PlayScene(preset) => self.play_scene(preset),
             Command::StopScene => self.stop_scene(),
             Command::SetVmcOutput(target) => self.vmc.set_target(target, &self.stage, notices),
+            Command::StartCollab(link) => self.start_collab(link),
+            Command::StopCollab => {
+                if self.collab.take().is_some() {
+                    self.channels.notices.info("collab ended".to_owned());
+                    self.relayout();
+                }
+            }
             Command::Api(ApiCommand::Avatar(control)) => {
                 for command in Command::from_avatar_control(control) {
                     self.apply(command)?;
@@ -180,10 +210,50 @@ impl SimLoop {
     }
 
     /// Lays the stage out again; a playing scene owns the stage, so any change of it ends
-    /// the scene.
+    /// the scene. A collab guest keeps no bodies: the host simulates them.
     fn relayout(&mut self) {
         self.drop_scene();
         self.stage.relayout(&mut self.world, &self.channels.notices);
+        if self.is_guest() {
+            self.stage.remove_bodies(&mut self.world);
+            self.world.clear_gifts();
+        }
+    }
+
+    fn is_guest(&self) -> bool {
+        self.collab
+            .as_ref()
+            .is_some_and(|c| c.role() == Role::Guest)
+    }
+
+    /// Hosts or joins over `link`. A host makes sure slot 1 exists for the guest.
+    fn start_collab(&mut self, link: Arc<CollabLink>) {
+        let role = link.role();
+        let local = link.local_addr();
+        self.collab = Some(CollabSession::new(link, &self.channels.notices));
+        if role == Role::Host && self.stage.performers().len() < 2 {
+            match Avatar::builtin_default() {
+                Ok(avatar) => {
+                    let add = Command::SetAvatar {
+                        slot: 1,
+                        avatar: Arc::new(avatar),
+                        path: None,
+                    };
+                    let _ = self.apply(add);
+                }
+                Err(e) => self
+                    .channels
+                    .notices
+                    .error(format!("cannot add the guest's avatar: {e}")),
+            }
+        }
+        self.relayout();
+        let text = match (role, local) {
+            (Role::Host, Some(addr)) => format!("hosting a collab on {addr}"),
+            (Role::Host, None) => "hosting a collab".to_owned(),
+            (Role::Guest, _) => "joined a collab: your avatar is simulated by the host".to_owned(),
+        };
+        self.channels.notices.info(text);
     }
 
     /// Starts a preset on a cleared stage. Errors come back as notices and the stage is
@@ -245,15 +315,26 @@ impl SimLoop {
         if let Some(scene) = &self.scene {
             avatars.extend(scene.views(&self.world, self.stage.performers()));
         }
+        let mut gifts = self.gifts.views(&self.world);
+        if let Some(collab) = &mut self.collab {
+            collab.after_step(&self.world, &self.stage, &avatars, &gifts);
+            if let Some((remote_avatars, remote_gifts)) =
+                collab.remote_views(&self.stage, self.gifts.catalogue(), now_s)
+            {
+                avatars = remote_avatars;
+                gifts = remote_gifts;
+            }
+        }
         let output = StepOutput {
             avatars,
-            gifts: self.gifts.views(&self.world),
+            gifts,
             compare: self.stage.compare(),
             newest_sample_s: self.stage.newest_sample_s(),
             queued: self.gifts.queued(&self.stage),
             object_cap: self.gifts.cap(),
             vmc_out: self.vmc.target_label(),
             scene: self.scene.as_ref().map(|s| s.name().to_owned()),
+            collab: self.collab.as_ref().map(|c| c.link().status()),
         };
         self.publisher
             .publish(&self.world, output, now_s, &mut self.channels.api);
@@ -279,6 +360,7 @@ impl SimLoop {
     /// returns the avatars' names for the notice.
     pub(crate) fn rebuild(&mut self, avatars: Vec<AvatarSource>) -> String {
         self.scene = None;
+        // The link (and the guest it talks to) outlives a crash of the world.
         self.world = World::new(self.world_config.clone());
         self.gifts.reset();
         let names = self

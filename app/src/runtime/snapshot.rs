@@ -12,6 +12,7 @@ use pliant_input::Liveness;
 use pliant_sim::Controller;
 
 use crate::api::{ActiveExpression, GiftShape};
+use crate::collab::LinkStatus;
 use crate::sync::MutexExt as _;
 
 /// A file source's playback state.
@@ -79,6 +80,10 @@ pub struct AvatarView {
     pub p_ratio: f32,
     /// The input.
     pub source: SourceView,
+    /// How far the simulated body is from its tracked pose (largest joint distance), m.
+    pub displacement_m: f32,
+    /// The slots of the other avatars it touches now.
+    pub touching: Vec<usize>,
 }
 
 /// One live gift object.
@@ -123,6 +128,8 @@ pub struct RuntimeStats {
     pub hits: u64,
     /// Whether the VMC sender runs, and where to.
     pub vmc_out: Option<String>,
+    /// The collab link, when this pliant hosts or joins one.
+    pub collab: Option<LinkStatus>,
 }
 
 /// Everything the UI and the renderer read, as of one sim step.

@@ -10,6 +10,7 @@ pub(crate) mod replay;
 
 use std::io::BufReader;
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
 
 use pliant_avatar::Skeleton;
 use pliant_ik::ThreePointTargets;
@@ -23,6 +24,7 @@ use pliant_input::{Liveness, SourceClock, TrackingFrame, TrackingSource};
 use self::hid::{HidMotion, HidOpenError};
 use super::command::Playback;
 use super::snapshot::PlaybackView;
+use crate::collab::CollabLink;
 use crate::settings::SourceSetting;
 
 /// Why a source could not open, as a sentence for the status line.
@@ -123,6 +125,8 @@ pub(crate) enum InputSource {
     File(FilePlayback),
     /// Rest pose.
     Idle,
+    /// The guest's performer of a collab this pliant hosts (the link's own thread).
+    Collab(Arc<CollabLink>),
 }
 
 impl InputSource {
@@ -180,7 +184,25 @@ impl InputSource {
                 FileKind::Recording(p) => p.describe(),
             },
             InputSource::Idle => "idle (rest pose)".into(),
+            InputSource::Collab(link) => {
+                let status = link.status();
+                match (status.peer, status.connected) {
+                    (Some(peer), true) => {
+                        format!("collab guest {:?} at {peer}", link.peer_name())
+                    }
+                    _ => format!(
+                        "collab: waiting for a guest on {}",
+                        link.local_addr()
+                            .map_or_else(|| "?".into(), |a| a.to_string())
+                    ),
+                }
+            }
         }
+    }
+
+    /// Whether this is a collab guest's performer.
+    pub(crate) fn is_collab(&self) -> bool {
+        matches!(self, InputSource::Collab(_))
     }
 
     /// Whether data is arriving.
@@ -188,6 +210,11 @@ impl InputSource {
         match self {
             InputSource::Vmc(r) => r.liveness(now_s),
             InputSource::Hid(h) => h.liveness(now_s),
+            InputSource::Collab(link) => Liveness::from_last_seen(
+                link.performer().0.map(|p| p.arrived_s),
+                now_s,
+                pliant_input::LOST_AFTER_S,
+            ),
             _ => Liveness::Live,
         }
     }
@@ -197,6 +224,7 @@ impl InputSource {
         match self {
             InputSource::Vmc(r) => Some(r.counters().packets),
             InputSource::Hid(h) => Some(h.report_count()),
+            InputSource::Collab(link) => Some(link.performer().1),
             _ => None,
         }
     }
@@ -235,6 +263,13 @@ impl InputSource {
             InputSource::Hid(h) => h.frame().map(|f| Sample::Frame(Box::new(f))),
             InputSource::File(f) => f.frame(now_s).map(|f| Sample::Frame(Box::new(f))),
             InputSource::Idle => Some(Sample::Targets(Box::new(ThreePointTargets::rest(skeleton)))),
+            InputSource::Collab(link) => link.performer().0.map(|p| {
+                Sample::Frame(Box::new(TrackingFrame {
+                    timestamp: p.arrived_s,
+                    body: Some(p.pose),
+                    ..TrackingFrame::default()
+                }))
+            }),
         }
     }
 }

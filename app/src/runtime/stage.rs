@@ -12,6 +12,7 @@ use pliant_input::SourceClock;
 use pliant_sim::{AvatarId, Controller, World};
 
 use super::command::Command;
+use super::contact;
 use super::notice::{Notice, Notices};
 use super::performer::{Body, Performer, SlotSetup};
 use super::snapshot::AvatarView;
@@ -431,9 +432,12 @@ impl Stage {
     /// Views of every performer's bodies for the snapshot.
     pub(crate) fn views(&mut self, world: &World, now_s: f64) -> Vec<AvatarView> {
         let mut avatars = Vec::new();
+        let mut ids = Vec::new();
         for p in &mut self.performers {
             avatars.extend(p.views(world, now_s));
+            ids.extend(p.bodies.iter().map(|b| b.id));
         }
+        contact::mark_touching(world, &mut avatars, &ids);
         avatars
     }
 

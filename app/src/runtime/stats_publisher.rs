@@ -11,6 +11,7 @@ use pliant_sim::World;
 use super::latency::{LatencyProbe, Smoothed};
 use super::snapshot::{AvatarView, GiftView, RuntimeStats, Snapshot, SnapshotCell};
 use crate::api::{ApiState, AvatarStatus, RuntimeEnd, SimHealth};
+use crate::collab::LinkStatus;
 
 /// A drawn frame's latency report counts for this long.
 const FRAME_REPORT_FRESH_S: f64 = 0.5;
@@ -33,6 +34,8 @@ pub(crate) struct StepOutput {
     pub vmc_out: Option<String>,
     /// The scene preset playing, by name.
     pub scene: Option<String>,
+    /// The collab link, when one runs.
+    pub collab: Option<LinkStatus>,
 }
 
 /// The crashes the supervisor recovered from.
@@ -139,6 +142,7 @@ impl StatsPublisher {
         self.stats.queued = output.queued;
         self.stats.object_cap = output.object_cap;
         self.stats.vmc_out = output.vmc_out;
+        self.stats.collab.clone_from(&output.collab);
         api.publish_state(ApiState {
             objects: self.stats.objects,
             queued: self.stats.queued,
@@ -155,6 +159,8 @@ impl StatsPublisher {
                     twin: a.twin,
                     expressions: a.model.expressions.iter().map(|e| e.name.clone()).collect(),
                     expression: a.ordered_expression.clone(),
+                    displacement_m: a.displacement_m,
+                    touching: a.touching.clone(),
                 })
                 .collect(),
             sim_rate_hz: if self.stats.measured_rate_hz > 0.0 {
@@ -166,6 +172,7 @@ impl StatsPublisher {
             sim_restarts: self.crashes.count,
             sim_error: self.crashes.last.clone(),
             scene: output.scene,
+            collab: output.collab,
         });
         self.seq += 1;
         self.cell.publish(Snapshot {

@@ -3,6 +3,7 @@
 //! directly.
 
 mod avatar;
+mod collab;
 mod context;
 mod feedback;
 mod gifts;
@@ -14,6 +15,7 @@ mod scenes;
 mod stats;
 
 pub use avatar::AvatarPanel;
+pub use collab::CollabPanel;
 pub use context::{PanelCx, method_label, slot_title};
 pub use feedback::{contact_indicator_ui, feedback_ui};
 pub use gifts::GiftsPanel;
