@@ -23,6 +23,7 @@ const SHUTDOWN_GRACE: Duration = Duration::from_secs(2);
 /// The running gift API. Dropping it shuts it down (as [`ApiServer::shutdown`] does).
 #[derive(Debug)]
 pub struct ApiServer {
+    http_addr: SocketAddr,
     http_addrs: Vec<SocketAddr>,
     tits_addrs: Vec<SocketAddr>,
     desk: Arc<Desk>,
@@ -71,6 +72,10 @@ impl ApiServer {
             );
         }
         let http_addrs: Vec<SocketAddr> = http_bound.iter().map(|b| b.addr).collect();
+        let http_addr = http_addrs
+            .first()
+            .copied()
+            .unwrap_or_else(|| SocketAddr::new(config.bind, config.http_port));
         let tits_addrs: Vec<SocketAddr> = tits_bound.iter().map(|b| b.addr).collect();
 
         let runtime = tokio::runtime::Builder::new_multi_thread()
@@ -105,6 +110,7 @@ impl ApiServer {
             .map_err(ApiError::Runtime)?;
         tracing::info!(?http_addrs, ?tits_addrs, "gift API listening");
         Ok(ApiServer {
+            http_addr,
             http_addrs,
             tits_addrs,
             desk,
@@ -116,8 +122,7 @@ impl ApiServer {
     /// Where the HTTP server (REST, `/ws`, viewer page) listens: the configured address
     /// (on loopback, the IPv4 one).
     pub fn http_addr(&self) -> SocketAddr {
-        // `start` fails unless the first address was bound.
-        self.http_addrs[0]
+        self.http_addr
     }
 
     /// Every address the HTTP server listens on (on loopback also `[::1]`, where the
@@ -149,8 +154,8 @@ impl ApiServer {
     /// The viewer page's URL, with the token when one is needed.
     pub fn viewer_url(&self) -> String {
         match self.token() {
-            Some(token) => format!("http://{}/?token={token}", self.http_addr()),
-            None => format!("http://{}/", self.http_addr()),
+            Some(token) => format!("http://{}/?token={token}", self.http_addr),
+            None => format!("http://{}/", self.http_addr),
         }
     }
 
