@@ -20,7 +20,8 @@ use super::control_request::parse_control;
 use super::error::RequestError;
 use super::guard::{Cooldowns, RateLimiter};
 use super::link::{ApiHandles, HitEvent, SendFailure};
-use super::scene::{SceneOrder, parse_scene};
+use super::scene::SceneOrder;
+use super::scene_request::parse_scene;
 use crate::sync::{MutexExt as _, RwLockExt as _};
 
 /// The body of `POST /api/throw` (and of a `/ws` `throw` message).

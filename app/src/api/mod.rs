@@ -39,6 +39,7 @@ mod icons;
 mod link;
 mod listener;
 mod scene;
+mod scene_request;
 mod server;
 pub mod tits;
 mod ws;
