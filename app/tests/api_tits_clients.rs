@@ -1,9 +1,10 @@
 //! The T.I.T.S. socket as the clients streamers use talk to it: message sets replayed in
 //! the shapes Streamer.bot and Cuebot (the public API README's), MixItUp (`sendImage` also
-//! at the top level, no `errorOnMissingID`), Firebot (reads every hit field) and the C#
-//! client library (`data.triggerId`, `data` before the envelope) send; envelope and data
-//! names in other cases (T.I.T.S. reads names ignoring case); hit events with every field;
-//! the socket on both `127.0.0.1` and `[::1]`; and the LAN mode without a token.
+//! at the top level, no `errorOnMissingID`), Firebot (no `data` on list requests; reads
+//! every hit field) and the C# client library (`data.triggerId`, `data` before the
+//! envelope) send; envelope and data names in other cases (T.I.T.S. reads names ignoring
+//! case); hit events with every field, from a fake sim and from the real runtime; the
+//! socket on both `127.0.0.1` and `[::1]`; and the LAN mode without a token.
 
 mod api_support;
 
@@ -125,6 +126,25 @@ async fn item_info_in_every_clients_shape() {
             .as_str()
             .is_some_and(|m| m.contains("itemID"))
     );
+}
+
+/// Firebot's integration sends the list and trigger requests without `data`, `sendImage`
+/// beside the envelope.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn firebot_requests_without_data() {
+    let rig = Rig::start(unlimited(), 100);
+    let mut socket = connect(rig.tits(), "/websocket").await;
+    let list = json!({ "apiName": "TITSPublicApi", "apiVersion": "1.0", "requestID": "f-1",
+                       "messageType": "TITSItemListRequest", "sendImage": false });
+    let reply = replay(&mut socket, list).await;
+    assert_eq!(reply["messageType"], "TITSItemListResponse", "{reply}");
+    let items = reply["data"]["items"].as_array().expect("items");
+    assert!(!items.is_empty() && items.iter().all(|i| i["encodedImage"] == ""));
+    let triggers = json!({ "apiName": "TITSPublicApi", "apiVersion": "1.0", "requestID": "f-2",
+                           "messageType": "TITSTriggerListRequest" });
+    let reply = replay(&mut socket, triggers).await;
+    assert_eq!(reply["messageType"], "TITSTriggerListResponse", "{reply}");
+    assert_eq!(reply["triggerCount"], 3);
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
