@@ -87,7 +87,7 @@ fn trigger_data(trigger: &TriggerName) -> Value {
 /// `TITSHitEvent.data`: the item's GUID and name, the trigger that threw it (the empty GUID
 /// and `""` when none did), the impulse in N·s as `strength`, and the direction as a
 /// Unity-style vector with its magnitude.
-pub(crate) fn hit_data(hit: &HitEvent) -> Value {
+fn hit_data(hit: &HitEvent) -> Value {
     let [x, y, z] = hit.direction;
     let sqr = x * x + y * y + z * z;
     json!({

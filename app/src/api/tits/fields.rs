@@ -8,7 +8,7 @@
 use serde_json::Value;
 
 /// `object[name]`, the exact name first, then the first key equal to it ignoring ASCII case.
-pub(crate) fn member<'a>(object: &'a Value, name: &str) -> Option<&'a Value> {
+pub(super) fn member<'a>(object: &'a Value, name: &str) -> Option<&'a Value> {
     let map = object.as_object()?;
     map.get(name).or_else(|| {
         map.iter()
@@ -18,14 +18,14 @@ pub(crate) fn member<'a>(object: &'a Value, name: &str) -> Option<&'a Value> {
 }
 
 /// A request field: in `data`, or at the top level beside it.
-pub(crate) fn field<'a>(message: &'a Value, name: &str) -> Option<&'a Value> {
+pub(super) fn field<'a>(message: &'a Value, name: &str) -> Option<&'a Value> {
     member(message, "data")
         .and_then(|data| member(data, name))
         .or_else(|| member(message, name))
 }
 
 /// A request field as a non-empty string (`None` when absent, empty or not a string).
-pub(crate) fn text_field<'a>(message: &'a Value, name: &str) -> Option<&'a str> {
+pub(super) fn text_field<'a>(message: &'a Value, name: &str) -> Option<&'a str> {
     field(message, name)
         .and_then(Value::as_str)
         .map(str::trim)

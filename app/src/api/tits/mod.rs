@@ -2,11 +2,11 @@
 //! Firebot, Cuebot and the C# client library, set up for T.I.T.S., throw at the pliant
 //! avatar unchanged.
 //!
-//! Requests arrive on `/websocket` (and `/`, see [`requests`]); broadcasts go out on
-//! `/events` (see [`events`]). Every message carries the envelope `apiName:
+//! Requests arrive on `/websocket` (and `/`, see `requests.rs`); broadcasts go out on
+//! `/events` (see `events.rs`). Every message carries the envelope `apiName:
 //! "TITSPublicApi"`, `apiVersion: "1.0"`, `requestID` (echoed) and `messageType`; responses
 //! add `timestamp` (100 ns ticks since 1601, as T.I.T.S. sends) and `data`. Names are read
-//! in any case, as T.I.T.S.'s .NET reader does ([`fields`]). Refusals are `messageType:
+//! in any case, as T.I.T.S.'s .NET reader does (`fields.rs`). Refusals are `messageType:
 //! "APIError"` with `data.errorID` (the HTTP status the same refusal gets on the REST API)
 //! and `data.message`.
 

@@ -76,7 +76,7 @@ async fn serve_requests(desk: Arc<Desk>, client: IpAddr, mut socket: WebSocket) 
 }
 
 /// Answers one request message; never panics on any input.
-pub(crate) fn handle_request(desk: &Desk, client: IpAddr, text: &str) -> Value {
+fn handle_request(desk: &Desk, client: IpAddr, text: &str) -> Value {
     // Every message is charged, so a flood of garbage is limited like a flood of requests.
     if let Err(refusal) = desk.charge_request(client) {
         return api_error("", &refusal);
