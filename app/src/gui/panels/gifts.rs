@@ -232,6 +232,7 @@ impl GiftsPanel {
                 ui.label("The gift API is off.");
             }
         }
+        let running_lan = cx.api.is_some_and(|api| api.tits_lan());
         let api = &mut cx.settings.api;
         let mut api_changed = false;
         ui.horizontal(|ui| {
@@ -247,6 +248,9 @@ impl GiftsPanel {
                  so anyone on the network can throw. Rate limits stay on.",
             )
             .changed();
+        if api.tits_lan != running_lan {
+            ui.label("The LAN setting applies after \"Restart gift API\".");
+        }
         ui.horizontal(|ui| {
             ui.label("Item cooldown (s)");
             api_changed |= ui
