@@ -65,18 +65,18 @@ impl ApiServer {
         } else {
             Vec::new()
         };
-        if config.tits_enabled && config.tits_lan {
-            tracing::warn!(
-                port = config.tits_port,
-                "the T.I.T.S. socket is open to the LAN without a token: anyone on this network can throw (rate limits still apply)"
-            );
-        }
         let http_addrs: Vec<SocketAddr> = http_bound.iter().map(|b| b.addr).collect();
         let http_addr = http_addrs
             .first()
             .copied()
             .unwrap_or_else(|| SocketAddr::new(config.bind, config.http_port));
         let tits_addrs: Vec<SocketAddr> = tits_bound.iter().map(|b| b.addr).collect();
+        if config.tits_enabled && config.tits_lan {
+            tracing::warn!(
+                ?tits_addrs,
+                "the T.I.T.S. socket is open to the LAN without a token: anyone on this network can throw (rate limits still apply)"
+            );
+        }
 
         let runtime = tokio::runtime::Builder::new_multi_thread()
             .worker_threads(config.worker_threads.max(1))
