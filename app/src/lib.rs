@@ -19,9 +19,10 @@
 //! - **Input threads** (from `pliant-input`): a VMC receiver's socket, a HID device's reader;
 //!   each keeps only its newest sample, which the sim thread copies. BVH files and recordings
 //!   are read on the sim thread from memory.
-//! - **Collab link** (`pliant-collab`, [`collab`]): while this pliant hosts or joins a two-PC
-//!   collab, one UDP socket's reader answers pings and keeps the peer's newest pose or
-//!   scene, which the sim thread copies; the sim thread sends on the same socket.
+//! - **Collab link** (`pliant-collab`, `pliant_input::collab`): while this pliant hosts or
+//!   joins a two-PC collab, one UDP socket's reader answers pings and keeps the peer's
+//!   newest pose or scene, which the sim thread copies; the sim thread sends on the same
+//!   socket.
 //! - **Short-lived workers** ([`gui`]): avatar loading and file dialogs, reporting back
 //!   through a channel the GUI drains.
 //!
@@ -48,7 +49,6 @@ pub mod api;
 pub mod audio;
 pub mod camera_requests;
 pub mod cli;
-pub mod collab;
 pub mod feedback;
 pub mod gui;
 pub mod logging;

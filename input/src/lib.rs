@@ -3,7 +3,9 @@
 //! full-body pose, analog triggers, buttons, blendshapes) in our world convention, the
 //! trigger → k_stiff mapping, and the sources: the VMC protocol receiver and sender
 //! ([`vmc`]), HID devices through hidapi with pure report decoders ([`hid`]), BVH files with
-//! retargeting and playback ([`bvh`]), and our own recordings ([`recording`]) (`pliant
+//! retargeting and playback ([`bvh`]), our own recordings ([`recording`]), and the two-PC
+//! collab link that carries one performer's pose to a host and the host's scene back
+//! ([`collab`]) (`pliant
 //! probe` reports on them from `pliant-eval`). Depends only on `pliant-avatar`; must never
 //! depend on the IK, sim, render, eval or app crates (a scripted IK motion becomes a source by the
 //! app implementing [`TrackingSource`]).
@@ -23,6 +25,7 @@
 #![cfg_attr(test, allow(clippy::unwrap_used))]
 
 pub mod bvh;
+pub mod collab;
 pub mod frame;
 pub mod hid;
 pub mod recording;

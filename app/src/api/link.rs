@@ -13,8 +13,8 @@ use tokio::sync::broadcast;
 use super::catalogue::{GiftItem, GiftTrigger, SharedCatalogue};
 use super::command::ApiCommand;
 use super::control::ActiveExpression;
-use crate::collab::LinkStatus;
 use crate::sync::RwLockExt as _;
+use pliant_input::collab::LinkStatus;
 
 /// Commands that may wait for the runtime before the API answers 503 "busy".
 pub const DEFAULT_COMMAND_QUEUE: usize = 1024;

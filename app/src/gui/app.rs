@@ -14,8 +14,8 @@ use super::command::{FilePurpose, UiCommand};
 use super::jobs::{JobResult, Jobs};
 use super::options::GuiOptions;
 use super::panels::{
-    AvatarPanel, CollabPanel, GiftsPanel, InputPanel, LogPanel, OutputPanel, PanelCx, PhysicsPanel, ScenesPanel,
-    StatsPanel,
+    AvatarPanel, CollabPanel, GiftsPanel, InputPanel, LogPanel, OutputPanel, PanelCx, PhysicsPanel,
+    ScenesPanel, StatsPanel,
 };
 use super::startup::StartSettings;
 use super::status_line::{banner_ui, status_line_ui};

@@ -13,9 +13,9 @@ use super::notice::Notices;
 use super::snapshot::{AvatarView, GiftView, SourceView};
 use super::stage::Stage;
 use crate::api::{GiftShape, SharedCatalogue};
-use crate::collab::wire::Message;
-use crate::collab::{CollabLink, RemoteAvatar, RemoteGift, Role};
 use crate::sync::RwLockExt as _;
+use pliant_input::collab::wire::Message;
+use pliant_input::collab::{CollabLink, RemoteAvatar, RemoteGift, Role};
 
 /// Scene updates per second, each way.
 const SEND_HZ: f64 = 60.0;

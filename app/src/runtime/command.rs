@@ -9,9 +9,9 @@ use pliant_avatar::Avatar;
 use pliant_scenes::SceneId;
 use pliant_sim::{Controller, SimConfig};
 
-use crate::collab::CollabLink;
 use crate::api::{ApiCommand, AvatarControl, ExpressionOrder, SceneOrder, ThrowOrder};
 use crate::settings::SourceSetting;
+use pliant_input::collab::CollabLink;
 
 /// Which avatar slot a command is about: 0 = the first performer, 1 = the second.
 pub type Slot = usize;

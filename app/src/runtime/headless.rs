@@ -12,10 +12,10 @@ use super::avatar_file::load_avatar;
 use super::command::Command;
 use super::handle::{Runtime, RuntimeOptions};
 use super::notice::Notice;
-use crate::collab::CollabLink;
 use crate::settings::{
     Settings, SourceSetting, VmcOutTarget, check_not_own_input, is_this_host, vmc_input_port,
 };
+use pliant_input::collab::CollabLink;
 
 /// The avatar given to the headless server cannot be used (the CLI exits with status 2).
 #[derive(Debug, thiserror::Error)]

@@ -53,7 +53,8 @@ pub use avatar_file::{AvatarLoadError, file_label, load_avatar};
 pub use command::{Command, FallingObject, Playback, ScenePreset, Slot, SubjectMotion};
 pub use handle::{ApiNotStarted, Runtime, RuntimeOptions};
 pub use headless::{
-    AvatarChoice, CollabChoice, HeadlessServer, ServeOptions, UnusableAvatar, serve_headless};
+    AvatarChoice, CollabChoice, HeadlessServer, ServeOptions, UnusableAvatar, serve_headless,
+};
 pub use latency::LatencyProbe;
 pub use notice::Notice;
 pub use snapshot::{

@@ -21,8 +21,8 @@ use super::recorder::{InputRecorder, RecordError};
 use super::snapshot::{AvatarView, SourceView};
 use super::source::{InputSource, Sample, SourceError};
 use crate::api::K_STIFF_RANGE;
-use crate::collab::CollabLink;
 use crate::settings::SourceSetting;
+use pliant_input::collab::CollabLink;
 
 /// Why a performer's body could not be put in the world.
 #[derive(Debug, thiserror::Error)]

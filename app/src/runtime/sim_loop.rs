@@ -28,7 +28,7 @@ use super::stage::{AvatarSource, Stage, StageChange};
 use super::stats_publisher::{StatsPublisher, StepOutput};
 use super::vmc_output::VmcOutput;
 use crate::api::{ApiCommand, RuntimeEnd, SimHealth};
-use crate::collab::{CollabLink, Role};
+use pliant_input::collab::{CollabLink, Role};
 
 /// When the sim is this far behind its schedule it skips ahead instead of catching up.
 const MAX_BEHIND: Duration = Duration::from_millis(100);

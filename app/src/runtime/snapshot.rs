@@ -12,8 +12,8 @@ use pliant_input::Liveness;
 use pliant_sim::Controller;
 
 use crate::api::{ActiveExpression, GiftShape};
-use crate::collab::LinkStatus;
 use crate::sync::MutexExt as _;
+use pliant_input::collab::LinkStatus;
 
 /// A file source's playback state.
 #[derive(Clone, Copy, Debug, PartialEq)]

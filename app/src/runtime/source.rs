@@ -24,8 +24,8 @@ use pliant_input::{Liveness, SourceClock, TrackingFrame, TrackingSource};
 use self::hid::{HidMotion, HidOpenError};
 use super::command::Playback;
 use super::snapshot::PlaybackView;
-use crate::collab::CollabLink;
 use crate::settings::SourceSetting;
+use pliant_input::collab::CollabLink;
 
 /// Why a source could not open, as a sentence for the status line.
 #[derive(Debug, thiserror::Error)]

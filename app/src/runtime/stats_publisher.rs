@@ -11,7 +11,7 @@ use pliant_sim::World;
 use super::latency::{LatencyProbe, Smoothed};
 use super::snapshot::{AvatarView, GiftView, RuntimeStats, Snapshot, SnapshotCell};
 use crate::api::{ApiState, AvatarStatus, RuntimeEnd, SimHealth};
-use crate::collab::LinkStatus;
+use pliant_input::collab::LinkStatus;
 
 /// A drawn frame's latency report counts for this long.
 const FRAME_REPORT_FRESH_S: f64 = 0.5;

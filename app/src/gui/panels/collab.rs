@@ -61,7 +61,7 @@ impl CollabPanel {
             if let Some(why) = &link.refused {
                 ui.colored_label(ui.visuals().error_fg_color, format!("Refused: {why}"));
             }
-            if link.role == crate::collab::Role::Guest {
+            if link.role == pliant_input::collab::Role::Guest {
                 ui.colored_label(
                     ui.visuals().warn_fg_color,
                     "Your avatar is drawn from the host's result: it moves with the round \

@@ -521,7 +521,14 @@ mod tests {
         nan_blob[8..12].copy_from_slice(&f32::NAN.to_le_bytes());
         assert!(pose_from_blob(&nan_blob).is_none());
         // Any byte string: no panic.
-        let mut rng = fastrand::Rng::with_seed(7);
+        // A small xorshift: the same byte flips on every run.
+        let mut state = 0x2545_f491_4f6c_dd1d_u64;
+        let mut next = move |below: usize| {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state % below.max(1) as u64) as usize
+        };
         for _ in 0..2000 {
             let mut bytes = bundle_bytes(
                 1,
@@ -530,12 +537,13 @@ mod tests {
                     k_stiff: 1.0,
                 })],
             );
-            let flips = rng.usize(1..8);
+            let flips = 1 + next(7);
             for _ in 0..flips {
-                let i = rng.usize(..bytes.len());
-                bytes[i] = rng.u8(..);
+                let i = next(bytes.len());
+                bytes[i] = next(256) as u8;
             }
-            bytes.truncate(rng.usize(..=bytes.len()));
+            let keep = next(bytes.len() + 1);
+            bytes.truncate(keep);
             let _ = decode(&bytes);
         }
     }
