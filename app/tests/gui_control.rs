@@ -368,3 +368,35 @@ fn a_scene_preset_brings_the_scripted_partner_and_stop_puts_the_stage_back() {
     });
     assert!(back, "stopping the scene removes the partner");
 }
+
+#[test]
+fn the_collab_tab_hosts_shows_the_link_and_ends_it() {
+    let mut harness = harness("collab");
+    harness.step();
+    harness.get_by_label("Collab").click();
+    harness.step();
+    harness.get_by_label("Host").click();
+    let hosting = |app: &PliantApp| {
+        app.runtime()
+            .snapshot()
+            .is_some_and(|s| s.stats.collab.is_some() && s.avatars.iter().any(|a| a.slot == 1))
+    };
+    assert!(
+        step_until(&mut harness, Duration::from_secs(10), hosting),
+        "hosting adds the guest's slot and the link"
+    );
+    harness.step();
+    assert!(harness.query_by_label("This pliant is the host.").is_some());
+    assert!(harness.query_by_label_contains("Round trip").is_some());
+    harness.get_by_label("End the collab").click();
+    assert!(step_until(&mut harness, Duration::from_secs(10), |app| {
+        app.runtime().snapshot().is_some_and(|s| {
+            s.stats.collab.is_none()
+                && s.avatars
+                    .iter()
+                    .all(|a| !a.source.description.contains("collab"))
+        })
+    }));
+    harness.step();
+    assert!(harness.query_by_label("Join").is_some());
+}

@@ -28,6 +28,7 @@ use super::stage::{AvatarSource, Stage, StageChange};
 use super::stats_publisher::{StatsPublisher, StepOutput};
 use super::vmc_output::VmcOutput;
 use crate::api::{ApiCommand, RuntimeEnd, SimHealth};
+use crate::settings::SourceSetting;
 use pliant_input::collab::{CollabLink, Role};
 
 /// When the sim is this far behind its schedule it skips ahead instead of catching up.
@@ -174,6 +175,13 @@ impl SimLoop {
             Command::StartCollab(link) => self.start_collab(link),
             Command::StopCollab => {
                 if self.collab.take().is_some() {
+                    // The guest's slot lets go of the link (its thread ends with it).
+                    let now_s = self.clock.now();
+                    for p in self.stage.performers_mut() {
+                        if p.source.is_collab() {
+                            let _ = p.set_source(SourceSetting::Idle, self.clock, now_s);
+                        }
+                    }
                     self.channels.notices.info("collab ended".to_owned());
                     self.relayout();
                 }
