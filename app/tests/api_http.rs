@@ -123,6 +123,8 @@ fn throw_is_accepted_and_reaches_the_runtime_with_its_fields() {
             "slot": 0,
             "twin": false,
             "expressions": [],
+            "displacement_m": 0.0,
+            "touching": [],
         }])
     );
 }
