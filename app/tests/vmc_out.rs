@@ -1,7 +1,8 @@
 //! The VMC sender as a receiving app gets it. In process: the real runtime's output through
 //! pliant's own receiver (bones, root, the expressions as VRM 0.x blendshapes after Apply,
 //! every datagram within 1400 bytes). As a process: `pliant serve --headless --vmc-out`
-//! received by python-osc. And the one refusal: pliant does not send into its own VMC input.
+//! received by python-osc, and the desktop app's "Send VMC" checkbox the same way. And the
+//! one refusal: pliant does not send into its own VMC input.
 
 mod api_support;
 
@@ -14,6 +15,9 @@ use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::time::{Duration, Instant};
 
 use api_support::{headless, post_json, unlimited};
+use egui_kittest::Harness;
+use egui_kittest::kittest::Queryable;
+use pliant_app::gui::{GuiOptions, PliantApp};
 use pliant_app::runtime::Command as RuntimeCommand;
 use pliant_app::settings::Settings;
 use pliant_avatar::{Avatar, mannequin};
@@ -182,16 +186,13 @@ impl Drop for Reap {
     }
 }
 
-#[test]
-fn serve_headless_vmc_out_reaches_a_python_osc_receiver() {
-    let test = "serve_headless_vmc_out_reaches_a_python_osc_receiver";
-    if !require(
-        python_has("pythonosc"),
-        test,
-        "python3 with python-osc (a venv with python-osc; PLIANT_PYTHON names its python)",
-    ) {
-        return;
-    }
+/// A python-osc receiver on a free port, once it says it is ready; its report comes on
+/// the returned lines once it has `--frames 20` frames showing Joy (or after 40 s).
+fn python_peer() -> (
+    u16,
+    Reap,
+    std::io::Lines<BufReader<std::process::ChildStdout>>,
+) {
     let port = free_udp_port();
     let script = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/vmc_out_peer.py");
     let mut peer = Reap(
@@ -208,28 +209,15 @@ fn serve_headless_vmc_out_reaches_a_python_osc_receiver() {
     let ready = lines.next().and_then(Result::ok);
     assert_eq!(ready.as_deref(), Some("ready"), "the peer binds {port}");
 
-    let http_port = free_tcp_port();
-    let target = format!("127.0.0.1:{port}");
-    let _server = Reap(
-        Command::new(env!("CARGO_BIN_EXE_pliant"))
-            .args(["serve", "--headless", "--http-port", &http_port.to_string()])
-            .args(["--tits-port", "0", "--vmc-out", &target])
-            .env("PLIANT_SETTINGS", scratch_settings("python"))
-            .stdout(Stdio::null())
-            .stderr(Stdio::null())
-            .spawn()
-            .expect("pliant serve runs"),
-    );
-    // Once the API answers, show "happy" for the rest of the test.
-    let http = SocketAddr::from(([127, 0, 0, 1], http_port));
-    let body = r#"{"expression": {"name": "happy", "weight": 1.0, "hold_s": 60}}"#;
-    let deadline = Instant::now() + Duration::from_secs(30);
-    while std::net::TcpStream::connect(http).is_err() && Instant::now() < deadline {
-        std::thread::sleep(Duration::from_millis(100));
-    }
-    let response = post_json(http, "/api/avatars/0", body);
-    assert_eq!(response.status, 202, "the control API took the expression");
+    (port, peer, lines)
+}
 
+/// Reads the peer's report and checks it: bones, root, every VRM 0.x preset with Joy at 1,
+/// Apply after the values of every frame, datagrams python-osc parses within 1400 bytes.
+fn check_peer_report(
+    mut peer: Reap,
+    lines: &mut std::io::Lines<BufReader<std::process::ChildStdout>>,
+) {
     let report = lines.next().and_then(Result::ok).unwrap_or_default();
     let report: serde_json::Value = serde_json::from_str(&report).unwrap_or_else(|e| {
         let mut stderr = String::new();
@@ -280,6 +268,96 @@ fn serve_headless_vmc_out_reaches_a_python_osc_receiver() {
         number("frames_applied_after_values") + 1 >= number("frames"),
         "{report}"
     );
+}
+
+#[test]
+fn serve_headless_vmc_out_reaches_a_python_osc_receiver() {
+    let test = "serve_headless_vmc_out_reaches_a_python_osc_receiver";
+    if !require(
+        python_has("pythonosc"),
+        test,
+        "python3 with python-osc (a venv with python-osc; PLIANT_PYTHON names its python)",
+    ) {
+        return;
+    }
+    let (port, peer, mut lines) = python_peer();
+    let http_port = free_tcp_port();
+    let target = format!("127.0.0.1:{port}");
+    let _server = Reap(
+        Command::new(env!("CARGO_BIN_EXE_pliant"))
+            .args(["serve", "--headless", "--http-port", &http_port.to_string()])
+            .args(["--tits-port", "0", "--vmc-out", &target])
+            .env("PLIANT_SETTINGS", scratch_settings("python"))
+            .stdout(Stdio::null())
+            .stderr(Stdio::null())
+            .spawn()
+            .expect("pliant serve runs"),
+    );
+    // Once the API answers, show "happy" for the rest of the test.
+    let http = SocketAddr::from(([127, 0, 0, 1], http_port));
+    let body = r#"{"expression": {"name": "happy", "weight": 1.0, "hold_s": 60}}"#;
+    let deadline = Instant::now() + Duration::from_secs(30);
+    while std::net::TcpStream::connect(http).is_err() && Instant::now() < deadline {
+        std::thread::sleep(Duration::from_millis(100));
+    }
+    let response = post_json(http, "/api/avatars/0", body);
+    assert_eq!(response.status, 202, "the control API took the expression");
+
+    check_peer_report(peer, &mut lines);
+}
+
+#[test]
+fn the_desktop_apps_send_vmc_checkbox_reaches_a_python_osc_receiver() {
+    let test = "the_desktop_apps_send_vmc_checkbox_reaches_a_python_osc_receiver";
+    if !require(
+        python_has("pythonosc"),
+        test,
+        "python3 with python-osc (a venv with python-osc; PLIANT_PYTHON names its python)",
+    ) {
+        return;
+    }
+    let (port, peer, mut lines) = python_peer();
+    let path = scratch_settings("gui");
+    let mut settings = Settings::default();
+    settings.vmc_out = format!("127.0.0.1:{port}");
+    settings.vmc_out_enabled = false;
+    settings.save(&path).expect("settings saved");
+    let ctx = egui::Context::default();
+    let options = GuiOptions {
+        settings_path: Some(path),
+        save_settings: false,
+        api: false,
+        stream_size: Some((192, 108)),
+        stream_window: Some(false),
+        ..GuiOptions::default()
+    };
+    let app = PliantApp::with_context(&ctx, None, options).expect("the app starts");
+    let mut harness = Harness::builder()
+        .with_size(egui::vec2(1280.0, 800.0))
+        .build_ui_state(|ui, app: &mut PliantApp| app.control_ui(ui), app);
+    harness.step();
+    harness.get_by_label("Output").click();
+    harness.step();
+    harness.get_by_label("Send VMC").click();
+    harness.step();
+    harness
+        .state()
+        .runtime()
+        .send(RuntimeCommand::ToggleExpression(0, "happy".into()));
+    // Keep the UI running while the peer listens (the sim runs on its own thread).
+    let reader = std::thread::Builder::new()
+        .name("peer report".into())
+        .spawn(move || {
+            check_peer_report(peer, &mut lines);
+        })
+        .expect("thread starts");
+    while !reader.is_finished() {
+        harness.step();
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    if let Err(panic) = reader.join() {
+        std::panic::resume_unwind(panic);
+    }
 }
 
 #[test]
