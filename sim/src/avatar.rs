@@ -57,8 +57,13 @@ pub(crate) struct AvatarSim {
     end_velocity: PoseVelocity,
     pins: Vec<(usize, ImpulseJointHandle)>,
     reflex: ReflexState,
-    /// The trunk's parts (spine to head): what the load reflex watches and stiffens.
+    /// The trunk's parts (spine to head, and the shoulders): what the load reflex watches
+    /// and stiffens.
     trunk: Vec<bool>,
+    /// Whether the load reflex may answer this step's deflection: not while only another
+    /// avatar touches the body (a partner's push or hug is the performers' to act out); a
+    /// gift pressing on it, or a bend that no partner holds, it answers.
+    reflex_allowed: bool,
     pub counters: AvatarCounters,
 }
 
@@ -149,6 +154,7 @@ impl AvatarSim {
             pins,
             reflex: ReflexState::default(),
             trunk,
+            reflex_allowed: true,
             counters: AvatarCounters::default(),
         };
         if controller == Controller::Oneway {
@@ -309,8 +315,12 @@ impl AvatarSim {
                     }
                     if let Some(reflex) = &self.config.load_reflex {
                         // Both bodies are at the step's start: their difference is what
-                        // contact has done.
-                        let deflection = self.tracking.deflection_of(&self.current, &self.trunk);
+                        // contact has done. A partner's touch is not a load.
+                        let deflection = if self.reflex_allowed {
+                            self.tracking.deflection_of(&self.current, &self.trunk)
+                        } else {
+                            0.0
+                        };
                         stiffening = self.reflex.update(reflex, deflection, self.k_stiff, dt);
                     }
                     Some((
@@ -326,6 +336,10 @@ impl AvatarSim {
                     k_stiff: k,
                     stiffening,
                     stiffened: &self.trunk,
+                    max_step_frequency: self
+                        .config
+                        .load_reflex
+                        .map_or(f32::INFINITY, |r| r.max_step_frequency),
                     root: self.config.root,
                     feedforward,
                 };
@@ -339,6 +353,12 @@ impl AvatarSim {
                 }
             }
         }
+    }
+
+    /// Tells the avatar what touched its body in the last step: a gift (pressing with at
+    /// least the hit impulse), another avatar.
+    pub fn set_contact(&mut self, gift: bool, partner: bool) {
+        self.reflex_allowed = gift || !partner;
     }
 
     /// Stage 3 of a step: read the new body poses; reset the avatar if it blew up. Returns

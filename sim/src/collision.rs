@@ -38,6 +38,28 @@ pub(crate) fn avatar_groups(slot: u32, self_collision: bool) -> InteractionGroup
     InteractionGroups::new(own, filter, InteractionTestMode::And)
 }
 
+/// The slots of the avatars touching another avatar in `main`'s last contacts (sorted, one
+/// entry per slot).
+pub(crate) fn avatars_touching_others(main: &PhysicsWorld) -> Vec<u32> {
+    let mut slots = Vec::new();
+    for pair in main.narrow_phase.contact_pairs() {
+        let owner = |h| {
+            main.colliders
+                .get(h)
+                .and_then(|c| decode_avatar(c.user_data))
+        };
+        let (Some((s1, _)), Some((s2, _))) = (owner(pair.collider1), owner(pair.collider2)) else {
+            continue;
+        };
+        if s1 != s2 && pair.has_any_active_contact() {
+            slots.extend([s1, s2]);
+        }
+    }
+    slots.sort_unstable();
+    slots.dedup();
+    slots
+}
+
 /// The deepest interpenetration between the avatars in slots `a` and `b` in `main`'s last
 /// contacts and the two bones it is between (`a`'s first, named by `bone(slot, part)`);
 /// `None` when nothing overlaps.

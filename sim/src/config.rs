@@ -155,8 +155,10 @@ pub struct SimConfig {
 /// under it for as long as it lies there. A person would tense up, straighten and let it
 /// slide off. So: when the main body has been held away from where the tracking sim says
 /// it would be without contact (that difference is caused by contact alone) for longer
-/// than a reaction time, the joint stiffness rises in proportion to the load, until the
-/// deflection is down to [`LoadReflex::deflection_rad`]; when the load goes, it relaxes.
+/// than a reaction time, the stiffness of the trunk and the shoulders rises in proportion
+/// to the load, until the deflection is down to [`LoadReflex::deflection_rad`]; when the
+/// load goes, it relaxes. A partner's touch alone is not a load (a push or a hug is the
+/// performers' to act out, with the paper's weak PD); a gift pressing on the body is.
 ///
 /// The load is measured as the deflection the un-stiffened PD would show under it (the
 /// deflection times the stiffening in force), so the reflex does not let go as soon as it
@@ -178,6 +180,13 @@ pub struct LoadReflex {
     pub max_stiffening: f32,
     /// Time constant of the load estimate and of relaxing after the load is gone, s.
     pub time_constant_s: f32,
+    /// Largest `ω·dt` a stiffened joint may reach (ω = √(P/I), its PD's natural
+    /// frequency with eq. 5's inertia I; dt the step). Contacts reach the PDs one step late,
+    /// so a joint that closes its error within a step squeezes whatever it presses against
+    /// harder every step instead of settling on it: a cube wedged between head and shoulder
+    /// stayed clamped there. Light joints (neck, head) reach this well before
+    /// `max_stiffening`.
+    pub max_step_frequency: f32,
 }
 
 impl Default for LoadReflex {
@@ -188,6 +197,7 @@ impl Default for LoadReflex {
             deflection_rad: 0.004,
             max_stiffening: 50.0,
             time_constant_s: 0.15,
+            max_step_frequency: 1.0,
         }
     }
 }

@@ -56,6 +56,12 @@ pub(crate) struct HitTracker {
 const MAX_QUEUED: usize = 4096;
 
 impl HitTracker {
+    /// Whether a gift pressed on the avatar in `slot` in the last collected step (with at
+    /// least the hit impulse): what the load reflex counts as carrying a load.
+    pub fn touches(&self, slot: u32) -> bool {
+        self.pressing.iter().any(|&(_, s, _)| s == slot)
+    }
+
     /// Scans the contacts of every gift after a step.
     pub fn collect(
         &mut self,

@@ -51,6 +51,9 @@ pub struct DriveInput<'a> {
     pub stiffening: f32,
     /// Which joints (part order) the load reflex stiffens.
     pub stiffened: &'a [bool],
+    /// The largest `ω·dt` the stiffening may give a joint ([`crate::LoadReflex`]'s
+    /// `max_step_frequency`; infinite = no limit).
+    pub max_step_frequency: f32,
     /// Root gains before k_stiff.
     pub root: RootGains,
     /// The tracking sim's torques (PLIANT), and whether its root wrench is fed too.
@@ -103,19 +106,32 @@ impl MainDrive {
         }
         self.gains.clear();
         let stiffening = input.stiffening.max(1.0);
-        let damping = stiffening.sqrt();
+        // ω = √(P/I) ≤ c/dt  ⇔  P ≤ (c/dt)²·I.
+        let frequency_limit = (input.max_step_frequency / dt).powi(2);
         self.gains
-            .extend(input.gains.iter().enumerate().map(|(k, g)| {
-                let g = g.scaled(input.k_stiff);
-                if input.stiffened.get(k).copied().unwrap_or(false) {
-                    PdGains {
-                        stiffness: g.stiffness * stiffening,
-                        damping: g.damping * damping,
-                    }
-                } else {
-                    g
-                }
-            }));
+            .extend(
+                input
+                    .gains
+                    .iter()
+                    .zip(model.parts())
+                    .enumerate()
+                    .map(|(k, (g, part))| {
+                        let g = g.scaled(input.k_stiff);
+                        if !input.stiffened.get(k).copied().unwrap_or(false) || stiffening <= 1.0 {
+                            return g;
+                        }
+                        let most = frequency_limit * part.subtree_inertia / g.stiffness;
+                        let factor = if most.is_finite() {
+                            stiffening.min(most).max(1.0)
+                        } else {
+                            stiffening
+                        };
+                        PdGains {
+                            stiffness: g.stiffness * factor,
+                            damping: g.damping * factor.sqrt(),
+                        }
+                    }),
+            );
         let extra = input.feedforward.map(|(ff, with_root)| {
             self.extra.clone_from(ff);
             if !with_root {

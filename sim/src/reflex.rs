@@ -2,16 +2,19 @@
 //! factor per avatar for its trunk, raised while contact has held the trunk away from the
 //! tracking body for longer than a reaction time, relaxed when the load is gone.
 //!
-//! Only the trunk (spine to head) takes part. It carries what lands on the body and sets
-//! where the head is; the limbs stay as compliant as the paper's weak PD, so an arm caught
-//! against a gift yields instead of squeezing it into the chest (stiffening every joint
-//! made a 10 kg cube wedged between arm and body jitter under ever larger forces).
+//! Only the trunk (spine to head) and the shoulders take part. They carry what lands on the
+//! body and set where the head is; a load on a shoulder that only the spine resisted would
+//! fold the shoulder under it, and the gap between shoulder and head would close on the
+//! gift like a vice. The arms and legs stay as compliant as the paper's weak PD, so an arm
+//! caught against a gift yields instead of squeezing it into the chest (stiffening every
+//! joint made a 10 kg cube wedged between arm and body jitter under ever larger forces).
 
 use pliant_avatar::HumanoidBone;
 
 use crate::config::LoadReflex;
 
-/// Whether `bone` is part of the trunk the reflex watches and stiffens.
+/// Whether `bone` is part of the trunk (spine to head, and the shoulders) that the reflex
+/// watches and stiffens.
 pub fn is_trunk(bone: HumanoidBone) -> bool {
     matches!(
         bone,
@@ -20,6 +23,8 @@ pub fn is_trunk(bone: HumanoidBone) -> bool {
             | HumanoidBone::UpperChest
             | HumanoidBone::Neck
             | HumanoidBone::Head
+            | HumanoidBone::LeftShoulder
+            | HumanoidBone::RightShoulder
     )
 }
 

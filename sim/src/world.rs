@@ -323,7 +323,11 @@ impl World {
 
     fn drive_avatars(&mut self, t: f64) {
         let dt = self.dt;
-        for avatar in self.avatars.iter_mut().flatten() {
+        let with_partner = collision::avatars_touching_others(&self.main);
+        for (slot, avatar) in self.avatars.iter_mut().enumerate() {
+            let Some(avatar) = avatar else { continue };
+            let slot = slot as u32;
+            avatar.set_contact(self.hits.touches(slot), with_partner.contains(&slot));
             avatar.drive(&mut self.main, t, dt);
         }
     }
