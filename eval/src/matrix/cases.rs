@@ -55,7 +55,9 @@ pub fn avatar_cases(
     for target in HitTarget::ALL {
         out.extend(hit_cases(options, &entry.name, avatar, target)?);
     }
-    out.push(barrage::case(options, &entry.name, avatar)?);
+    if options.barrage_gifts > 0 {
+        out.push(barrage::case(options, &entry.name, avatar)?);
+    }
     Ok(out)
 }
 

@@ -43,7 +43,7 @@ pub struct MatrixOptions {
     pub hit_masses_kg: Vec<f32>,
     /// k_stiff values of the hit cases.
     pub hit_k_stiffs: Vec<f32>,
-    /// Gifts in the barrage.
+    /// Gifts in the barrage (0 = no barrage case).
     pub barrage_gifts: usize,
     /// The world (`Default` = the simulation's).
     pub world: WorldConfig,
