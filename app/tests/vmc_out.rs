@@ -318,9 +318,11 @@ fn the_desktop_apps_send_vmc_checkbox_reaches_a_python_osc_receiver() {
     }
     let (port, peer, mut lines) = python_peer();
     let path = scratch_settings("gui");
-    let mut settings = Settings::default();
-    settings.vmc_out = format!("127.0.0.1:{port}");
-    settings.vmc_out_enabled = false;
+    let settings = Settings {
+        vmc_out: format!("127.0.0.1:{port}"),
+        vmc_out_enabled: false,
+        ..Settings::default()
+    };
     settings.save(&path).expect("settings saved");
     let ctx = egui::Context::default();
     let options = GuiOptions {
