@@ -5,6 +5,7 @@ use glam::{Quat, Vec3};
 use pliant_avatar::{HumanoidBone, Pose, PoseVelocity, RigidTransform, Skeleton};
 use rapier3d::prelude::{ImpulseJointHandle, PhysicsWorld};
 
+use crate::articulated::MomentumDefect;
 use crate::body::gains::{PdGains, gains_for, tracking_gains};
 use crate::body::{BodyModel, PartShape};
 use crate::config::{Controller, SimConfig};
@@ -307,6 +308,7 @@ impl AvatarSim {
                     &self.weak
                 };
                 let mut stiffening = 1.0;
+                let mut allowed_defect = MomentumDefect::default();
                 let feedforward = if self.controller == Controller::Pliant {
                     if !self.tracking_in_sync || !self.tracking.is_finite() {
                         self.tracking.reset(&self.model, &self.targets);
@@ -323,10 +325,9 @@ impl AvatarSim {
                         };
                         stiffening = self.reflex.update(reflex, deflection, self.k_stiff, dt);
                     }
-                    Some((
-                        self.tracking.step(&self.targets),
-                        self.config.feedforward_root,
-                    ))
+                    self.tracking.step(&self.targets);
+                    allowed_defect = self.tracking.momentum_defect();
+                    Some((self.tracking.wrenches(), self.config.feedforward_root))
                 } else {
                     None
                 };
@@ -342,6 +343,7 @@ impl AvatarSim {
                         .map_or(f32::INFINITY, |r| r.max_step_frequency),
                     root: self.config.root,
                     feedforward,
+                    allowed_defect: self.config.momentum_bookkeeping.then_some(allowed_defect),
                 };
                 self.drive.apply(main, &self.rig, &self.model, &input, dt);
                 if let Some(gains) = self.config.foot_pinning {

@@ -14,7 +14,7 @@ use glam::Vec3;
 use pliant_avatar::RigidTransform;
 use rapier3d::prelude::PhysicsWorld;
 
-use crate::articulated::ArticulatedBody;
+use crate::articulated::{ArticulatedBody, MomentumDefect};
 use crate::body::BodyModel;
 use crate::body::gains::PdGains;
 use crate::config::RootGains;
@@ -58,6 +58,11 @@ pub struct DriveInput<'a> {
     pub root: RootGains,
     /// The tracking sim's torques (PLIANT), and whether its root wrench is fed too.
     pub feedforward: Option<(&'a DriveWrenches, bool)>,
+    /// With momentum bookkeeping ([`crate::SimConfig::momentum_bookkeeping`]): the
+    /// momentum the tracking sim's step of the same input left out (PLIANT), which this body
+    /// keeps too so that the feedforward means the same motion; zero without a tracking sim
+    /// (`articulated::momentum`). `None`: no bookkeeping.
+    pub allowed_defect: Option<MomentumDefect>,
 }
 
 impl MainDrive {
@@ -140,6 +145,7 @@ impl MainDrive {
             }
             &self.extra
         });
+        self.body.set_momentum_bookkeeping(input.allowed_defect);
         self.body.drive_velocities(
             input.targets,
             &self.gains,

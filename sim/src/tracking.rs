@@ -70,6 +70,17 @@ impl TrackingSim {
         &self.wrenches
     }
 
+    /// τ_HG of the last step.
+    pub fn wrenches(&self) -> &DriveWrenches {
+        &self.wrenches
+    }
+
+    /// What the last step's first-order integration left out of the linear momentum
+    /// (`articulated::momentum`).
+    pub fn momentum_defect(&self) -> crate::articulated::MomentumDefect {
+        self.body.momentum_defect()
+    }
+
     /// The tracking avatar's current part transforms.
     #[cfg(test)]
     pub fn transforms(&self, out: &mut Vec<pliant_avatar::RigidTransform>) {

@@ -569,6 +569,13 @@ impl World {
             .collect())
     }
 
+    /// Linear momentum (kg·m/s) of avatar `id`'s bodies in the main world.
+    pub fn linear_momentum(&self, id: AvatarId) -> Result<Vec3, SimError> {
+        let a = self.avatar(id)?;
+        let bodies = a.rig.bodies.iter().filter_map(|&h| self.main.bodies.get(h));
+        Ok(bodies.map(|b| b.linvel() * b.mass()).sum())
+    }
+
     /// Deepest interpenetration (m) between any collider of avatar `a` and any of avatar
     /// `b` in the last step's contacts (0 when they do not touch).
     pub fn max_penetration_between(&self, a: AvatarId, b: AvatarId) -> f32 {

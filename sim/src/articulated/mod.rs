@@ -16,6 +16,7 @@
 //! torques are left out, as in the main simulation (its rigid bodies are built with gyroscopic
 //! forces disabled), so a torque means the same acceleration in both.
 
+mod momentum;
 mod part;
 mod spatial;
 
@@ -27,6 +28,7 @@ use crate::body::gains::PdGains;
 use crate::config::RootGains;
 use crate::kinematics::DriveTargets;
 use crate::rig::DriveWrenches;
+pub use momentum::MomentumDefect;
 use part::{PartConstants, PartScratch};
 use spatial::{Force, Inertia, Motion, skew, solve6};
 
@@ -50,6 +52,16 @@ pub struct ArticulatedBody {
     /// projection (kept to avoid allocating).
     momentum: Vec<Force>,
     momentum_angular: Vec<DVec3>,
+    total_mass: f64,
+    /// The linear momentum [`ArticulatedBody::set_state`] restores when it next reads the
+    /// world back (set by [`ArticulatedBody::drive_velocities`]); `None` after a reset.
+    momentum_goal: Option<DVec3>,
+    /// What the last [`ArticulatedBody::step`]'s first-order integration left out of the
+    /// linear momentum.
+    step_defect: MomentumDefect,
+    /// Momentum bookkeeping in [`ArticulatedBody::drive_velocities`]: the defect it allows,
+    /// or `None` for none.
+    allowed_defect: Option<MomentumDefect>,
 }
 
 /// Velocity changes (squared, (m/s)² and (rad/s)²) below which [`ArticulatedBody::set_state`]
@@ -103,13 +115,20 @@ impl ArticulatedBody {
             root_armature: (0.0, 0.0),
             momentum: Vec::with_capacity(n),
             momentum_angular: Vec::with_capacity(n),
+            total_mass: 0.0,
+            momentum_goal: None,
+            step_defect: MomentumDefect::default(),
+            allowed_defect: None,
         };
+        body.total_mass = body.parts.iter().map(|p| p.mass).sum();
         body.reset(model, targets);
         body
     }
 
     /// Puts the body exactly at `targets`' pose and velocity.
     pub fn reset(&mut self, model: &BodyModel, targets: &DriveTargets) {
+        self.momentum_goal = None;
+        self.step_defect = MomentumDefect::default();
         let transforms = targets.part_transforms(model);
         let velocities = targets.part_velocities(model, &transforms);
         // World rotations composed in f64 exactly as the PDs compose their goals, so a body
@@ -193,7 +212,8 @@ impl ArticulatedBody {
         let h = f64::from(dt);
         let root_acceleration = self.solve(targets, gains, root, None, h);
         self.report(root_acceleration, out);
-        self.integrate(root_acceleration, h);
+        let expected = self.momentum_after(root_acceleration, h);
+        self.integrate(root_acceleration, h, expected);
     }
 
     /// Puts the body in a given state: part transforms (joint, rotation) and velocities
@@ -226,66 +246,18 @@ impl ArticulatedBody {
             self.hips = d3(t.translation);
             self.hips_velocity = d3(v.0);
         }
+        let goal = self.momentum_goal.take();
+        if let (Some(_), Some(goal)) = (impulses, goal) {
+            // The end state read at the world's new configuration: what the drive promised
+            // the momentum would be is restored before the contacts are added.
+            self.restore_momentum(goal);
+        }
         if let Some(impulses) = impulses.filter(|i| i.len() >= n)
             && impulses.iter().any(|(v, w)| {
                 v.length_squared() > IMPULSE_EPSILON || w.length_squared() > IMPULSE_EPSILON
             })
         {
             self.project(impulses, targets);
-        }
-    }
-
-    /// Adds `H⁻¹ Jᵀ M Δv` at the present configuration to the state (each part's angular
-    /// velocity, the hips' linear velocity); leaves the state as it was if the solve was not
-    /// finite.
-    fn project(&mut self, impulses: &[(Vec3, Vec3)], targets: &DriveTargets) {
-        let n = self.parts.len();
-        let saved_hips = self.hips_velocity;
-        let mut zero = std::mem::take(&mut self.momentum_angular);
-        zero.clear();
-        zero.resize(n, DVec3::ZERO);
-        let saved_angular = std::mem::replace(&mut self.angular, zero);
-        self.hips_velocity = DVec3::ZERO;
-        // Positions and rigid inertias at rest (no velocity products, no PD terms).
-        self.forward_pass(targets, &[], 0.0);
-        let mut subtree = std::mem::take(&mut self.momentum);
-        subtree.clear();
-        subtree.extend((0..n).map(|k| {
-            let (dv, dw) = impulses[k];
-            let com = self.scratch[k].joint + self.rotation[k] * self.parts[k].com_local;
-            let motion = Motion::of_point(d3(dw), com, d3(dv));
-            self.scratch[k].articulated.mul_motion(motion)
-        }));
-        for k in (1..n).rev() {
-            if let Some(p) = self.parts[k].parent {
-                let child = subtree[k];
-                subtree[p] = subtree[p] + child;
-            }
-        }
-        // Generalized momentum: each ball joint's share is its subtree's angular momentum
-        // about the joint (Sᵀh), the root's the whole momentum about the hips.
-        for (scratch, momentum) in self.scratch.iter_mut().zip(&subtree).skip(1) {
-            scratch.tau0 = momentum.moment_about(scratch.joint);
-        }
-        self.root_wrench0 = (subtree[0].moment_about(self.hips), subtree[0].force);
-        self.root_armature = (0.0, 0.0);
-        self.momentum = subtree;
-        // H q̇ = p is forward dynamics at zero velocity with p as the force: one ABA sweep.
-        self.backward_pass();
-        let root = self.solve_root();
-        self.distribute(root);
-        self.momentum_angular = std::mem::replace(&mut self.angular, saved_angular);
-        self.hips_velocity = saved_hips;
-        let finite = root.1.is_finite()
-            && self
-                .scratch
-                .iter()
-                .all(|s| s.acceleration.angular.is_finite());
-        if finite {
-            for (w, s) in self.angular.iter_mut().zip(&self.scratch) {
-                *w += s.acceleration.angular;
-            }
-            self.hips_velocity += root.1;
         }
     }
 
@@ -307,6 +279,10 @@ impl ArticulatedBody {
     /// velocity)`, as the tree's velocity field at the present configuration (so it
     /// satisfies the joints' velocity constraints exactly). Setting these on the main
     /// world's bodies is applying the drives with no joint solver error left.
+    ///
+    /// With momentum bookkeeping ([`Self::set_momentum_bookkeeping`]), the velocities carry
+    /// the linear momentum the drives and the root wrench give, less the allowed defect, and
+    /// the next [`Self::set_state`] restores it at the world's new configuration.
     pub fn drive_velocities(
         &mut self,
         targets: &DriveTargets,
@@ -318,7 +294,11 @@ impl ArticulatedBody {
     ) {
         let h = f64::from(dt);
         let root_acceleration = self.solve(targets, gains, root, extra, h);
+        let allowed = self.allowed_defect;
+        let expected = self.momentum_after(root_acceleration, h);
+        self.momentum_goal = allowed.map(|a| expected - a.at_end);
         out.clear();
+        let mut out_momentum = DVec3::ZERO;
         for (k, part) in self.parts.iter().enumerate() {
             let angular = self.angular[k] + h * self.scratch[k].acceleration.angular;
             let v_joint = match part.parent {
@@ -333,11 +313,20 @@ impl ArticulatedBody {
             };
             self.scratch[k].end_angular = angular;
             self.scratch[k].end_joint_velocity = v_joint;
-            let com_offset = self.rotation[k] * part.com_local;
-            out.push((
-                (v_joint + angular.cross(com_offset)).as_vec3(),
-                angular.as_vec3(),
-            ));
+            let com_velocity = v_joint + angular.cross(self.rotation[k] * part.com_local);
+            out_momentum += part.mass * com_velocity;
+            out.push((com_velocity.as_vec3(), angular.as_vec3()));
+        }
+        let Some(allowed) = allowed else {
+            return;
+        };
+        let shift = self.common_velocity_for(expected - allowed.at_start - out_momentum);
+        if shift != DVec3::ZERO {
+            let shift32 = shift.as_vec3();
+            for ((v, _), s) in out.iter_mut().zip(&mut self.scratch) {
+                *v += shift32;
+                s.end_joint_velocity += shift;
+            }
         }
     }
 
@@ -570,13 +559,17 @@ impl ArticulatedBody {
         out.root_force = (force0 - linear_armature * root.1).as_vec3();
     }
 
-    /// Semi-implicit Euler: new velocities, then poses from them.
-    fn integrate(&mut self, root: (DVec3, DVec3), h: f64) {
+    /// Semi-implicit Euler: new velocities, then poses from them. What the step leaves out of
+    /// the `expected` linear momentum, at the start and at the new configuration, is
+    /// recorded ([`Self::momentum_defect`]), not corrected: it is part of the motion a
+    /// feedforward computed here describes.
+    fn integrate(&mut self, root: (DVec3, DVec3), h: f64, expected: DVec3) {
         let n = self.parts.len();
         for k in 0..n {
             self.angular[k] += h * self.scratch[k].acceleration.angular;
         }
         self.hips_velocity += h * root.1;
+        self.step_defect.at_start = expected - self.linear_momentum();
         self.hips += h * self.hips_velocity;
         for k in 0..n {
             let turn = h * self.angular[k];
@@ -587,6 +580,7 @@ impl ArticulatedBody {
             }
             self.rotation[k] = (DQuat::from_scaled_axis(turn) * self.rotation[k]).normalize();
         }
+        self.step_defect.at_end = expected - self.linear_momentum();
     }
 }
 

@@ -36,17 +36,21 @@ pub fn joint_errors(world: &World, id: AvatarId, a: &Pose, b: &Pose) -> Vec<f32>
 
 /// A world with the mannequin at rest under `controller`.
 pub fn world_with(controller: Controller, config: WorldConfig) -> (World, AvatarId, Skeleton) {
+    avatar_world(
+        AvatarConfig {
+            controller,
+            ..AvatarConfig::default()
+        },
+        config,
+    )
+}
+
+/// A world with the mannequin added with `avatar`.
+pub fn avatar_world(avatar: AvatarConfig, config: WorldConfig) -> (World, AvatarId, Skeleton) {
     let skeleton = mannequin::skeleton();
     let mut world = World::new(config);
     let id = world
-        .add_avatar(
-            &skeleton,
-            None,
-            AvatarConfig {
-                controller,
-                ..AvatarConfig::default()
-            },
-        )
+        .add_avatar(&skeleton, None, avatar)
         .expect("add avatar");
     (world, id, skeleton)
 }
