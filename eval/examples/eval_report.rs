@@ -1,6 +1,6 @@
 //! Runs `tracking` and `hit` on the built-in avatar and writes everything to a folder:
 //! `cargo run -p pliant-eval --example eval_report -- DIR [tracking|hit|matrix]` (environment:
-//! `AVATAR`, `INPUT_HZ`, `LOOKAHEAD`, `PAPER`, `CRITICAL`, `MOMENTUM`, `MAIN_PGS`, `TARGET`,
+//! `AVATAR`, `INPUT_HZ`, `LOOKAHEAD`, `PAPER`, `CRITICAL`, `NO_MOMENTUM`, `MAIN_PGS`, `TARGET`,
 //! `PLIANT_ONLY`, `MODELS` — see the code).
 
 use pliant_eval::{EvalAvatar, Methods, hit, tracking};
@@ -43,8 +43,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         if std::env::var_os("CRITICAL").is_some() {
             options.sim.tracking_critical_damping = true;
         }
-        if std::env::var_os("MOMENTUM").is_some() {
-            options.sim.momentum_bookkeeping = true;
+        if std::env::var_os("NO_MOMENTUM").is_some() {
+            options.sim.momentum_bookkeeping = false;
         }
         let report = tracking::run(&options)?;
         eprintln!("{report}");

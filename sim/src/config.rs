@@ -135,11 +135,10 @@ pub struct SimConfig {
     /// Also feed the tracking sim's root force/torque forward (the paper only names the
     /// joints; the root's share keeps the stiff root PD from lagging under fast root motion).
     pub feedforward_root: bool,
-    /// Beyond the paper, off by default: the main sim's drive keeps the linear momentum its
-    /// first-order step would lose or gain (`sim/src/articulated/momentum.rs`), so a
-    /// free-floating body keeps what a hit gave it. Off because, on one avatar of the test
-    /// matrix, it tips a 60 Hz after-stop drift over the 5 mm settle band
-    /// (docs/design/contact-momentum.md).
+    /// The main sim's drive keeps the linear momentum its first-order step would lose or
+    /// gain (`sim/src/articulated/momentum.rs`), so a free-floating body keeps what a hit gave
+    /// it (on by default; solver accuracy, not a change of the method, so `--paper` keeps
+    /// it).
     pub momentum_bookkeeping: bool,
     /// Initial stiffness multiplier of the main sim's PD gains (paper: 1..9).
     pub k_stiff: f32,
@@ -229,7 +228,7 @@ impl Default for SimConfig {
             tracking_gain_factor: 1000.0,
             tracking_critical_damping: false,
             feedforward_root: true,
-            momentum_bookkeeping: false,
+            momentum_bookkeeping: true,
             k_stiff: 1.0,
             foot_pinning: None,
             self_collision: false,
@@ -242,12 +241,11 @@ impl Default for SimConfig {
 
 impl SimConfig {
     /// The paper's simulation exactly: every mechanism beyond it off (the load reflex, the
-    /// root feedforward, the momentum bookkeeping). What `--paper` selects.
+    /// root feedforward). What `--paper` selects.
     pub fn paper() -> Self {
         Self {
             load_reflex: None,
             feedforward_root: false,
-            momentum_bookkeeping: false,
             ..Self::default()
         }
     }
@@ -257,7 +255,6 @@ impl SimConfig {
         let paper = Self::paper();
         self.load_reflex = paper.load_reflex;
         self.feedforward_root = paper.feedforward_root;
-        self.momentum_bookkeeping = paper.momentum_bookkeeping;
         self
     }
 }

@@ -2,7 +2,7 @@
 //! hit by a ball keeps the linear momentum of avatar + ball. The projection of the main
 //! world's contacts onto the tree keeps it within a step; the drive's momentum bookkeeping
 //! keeps the first-order step from adding any afterwards (`sim/src/articulated/momentum.rs`;
-//! `SimConfig::momentum_bookkeeping`, off by default).
+//! `SimConfig::momentum_bookkeeping`, on by default).
 
 mod common;
 
@@ -87,11 +87,11 @@ fn momentum_through_a_hit(
 }
 
 #[test]
-fn with_momentum_bookkeeping_a_free_floating_avatar_hit_by_a_ball_keeps_the_linear_momentum_within_two_percent()
- {
+fn a_free_floating_avatar_hit_by_a_ball_keeps_the_linear_momentum_within_two_percent() {
+    let bookkeeping = SimConfig::default().momentum_bookkeeping;
     for controller in [Controller::PdWeak, Controller::Pliant] {
         for pgs in [8, 16, 32] {
-            let (before, worst, avatar) = momentum_through_a_hit(controller, pgs, true);
+            let (before, worst, avatar) = momentum_through_a_hit(controller, pgs, bookkeeping);
             assert!(
                 avatar.length() > 0.2 * before.length(),
                 "{controller:?} PGS {pgs}: the ball did not reach the avatar ({avatar:?})"

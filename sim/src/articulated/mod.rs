@@ -559,7 +559,8 @@ impl ArticulatedBody {
         out.root_force = (force0 - linear_armature * root.1).as_vec3();
     }
 
-    /// Semi-implicit Euler: new velocities, then poses from them. What the step leaves out of
+    /// Semi-implicit Euler: new velocities, then poses from them (rotations with rapier's
+    /// linearized update). What the step leaves out of
     /// the `expected` linear momentum, at the start and at the new configuration, is
     /// recorded ([`Self::momentum_defect`]), not corrected: it is part of the motion a
     /// feedforward computed here describes.
@@ -578,7 +579,15 @@ impl ArticulatedBody {
                 // by rounding, and the ×1000 gains would feed that forward as noise).
                 continue;
             }
-            self.rotation[k] = (DQuat::from_scaled_axis(turn) * self.rotation[k]).normalize();
+            // Rapier's solver turns a body by the linearized quaternion update
+            // `normalize((1, hω/2)·q)` (an angle of 2·atan(hω/2), not hω), and the main
+            // world's bodies move that way: the tree turns the same way, so a feedforward
+            // computed here is the same motion there. With the exact map, every large
+            // per-step turn (a 60 Hz held-sample staircase turns the elbow 0.6 rad in one
+            // step) left the main body 2-3 % behind the tracking body.
+            let half = 0.5 * turn;
+            let update = DQuat::from_xyzw(half.x, half.y, half.z, 1.0);
+            self.rotation[k] = (update * self.rotation[k]).normalize();
         }
         self.step_defect.at_end = expected - self.linear_momentum();
     }
