@@ -375,8 +375,12 @@ impl AvatarSim {
             // Kinematic: the bodies are where the input put them, however fast it moved.
             return false;
         }
-        self.rig
-            .limit_joint_speeds(main, &self.model, self.config.limits.max_body_joint_speed);
+        self.rig.limit_joint_speeds(
+            main,
+            &self.model,
+            self.config.limits.max_body_joint_speed,
+            &self.targets,
+        );
         let rest = PoseVelocity::default();
         let goal = DriveTargets::from_pose(&self.model, &self.end_pose, &rest);
         let goal_transforms = goal.part_transforms(&self.model);

@@ -274,7 +274,8 @@ pub struct Limits {
     /// input's own latency and never overshoots.
     pub max_extrapolation_s: f32,
     /// Fastest a joint of the simulated body turns relative to its parent, rad/s: a light
-    /// part struck off centre is slowed to this (a pitcher's shoulder peaks near 120).
+    /// part struck off centre is slowed to this (a pitcher's shoulder peaks near 120). A
+    /// joint whose goal turns faster may turn up to twice its goal's speed.
     pub max_body_joint_speed: f32,
     /// A body faster than this (m/s) counts as blown up and resets the avatar.
     pub blowup_speed: f32,

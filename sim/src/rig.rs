@@ -19,8 +19,11 @@ use crate::body::BodyModel;
 use crate::body::gains::PdGains;
 #[cfg(test)]
 use crate::config::RootGains;
-#[cfg(test)]
 use crate::kinematics::DriveTargets;
+
+/// A joint may always turn this many times as fast as the step's goal turns it
+/// ([`Rig::limit_joint_speeds`]): room for the drives' own overshoot.
+const GOAL_SPEED_MARGIN: f32 = 2.0;
 
 const ANGULAR: [JointAxis; 3] = [JointAxis::AngX, JointAxis::AngY, JointAxis::AngZ];
 const LINEAR: [JointAxis; 3] = [JointAxis::LinX, JointAxis::LinY, JointAxis::LinZ];
@@ -246,13 +249,25 @@ impl Rig {
     /// leaves, so a child is limited against its parent's limited motion). A light part
     /// struck off centre — a hand grazed by a spinning ball — would otherwise spin at
     /// hundreds of rad/s, faster than any human joint; the limit stands for the joint's
-    /// range and tissue, which the model does not have.
-    pub fn limit_joint_speeds(&self, world: &mut PhysicsWorld, model: &BodyModel, max: f32) {
+    /// range and tissue, which the model does not have. A joint whose `goal` (the step's
+    /// targets) turns fast may turn up to [`GOAL_SPEED_MARGIN`] times as fast as the goal.
+    pub fn limit_joint_speeds(
+        &self,
+        world: &mut PhysicsWorld,
+        model: &BodyModel,
+        max: f32,
+        goal: &DriveTargets,
+    ) {
         if !(max.is_finite() && max > 0.0) {
             return;
         }
         for (k, part) in model.parts().iter().enumerate() {
             let Some(p) = part.parent else { continue };
+            // The performer's own motion is never clipped: a held 60 Hz sample turns a joint
+            // by a whole input interval's angle in one physics step (150 rad/s at the elbow
+            // at 240 Hz physics), and the drives follow it.
+            let goal_speed = goal.angular_velocity.get(k).map_or(0.0, |w| w.length());
+            let max = max.max(GOAL_SPEED_MARGIN * goal_speed);
             let (Some(&child), Some(&parent)) = (self.bodies.get(k), self.bodies.get(p)) else {
                 continue;
             };

@@ -17,6 +17,16 @@ fn run_tracking() -> tracking::TrackingReport {
 
 /// Runs all four methods with `input` at `input_hz`; checks the files when `files`.
 fn run_tracking_with(input: InputTiming, input_hz: f64, files: bool) -> tracking::TrackingReport {
+    run_tracking_at(input, input_hz, None, files)
+}
+
+/// The sweep with physics at `rate_hz` (`None`: the simulation's default, 120 Hz).
+fn run_tracking_at(
+    input: InputTiming,
+    input_hz: f64,
+    rate_hz: Option<f32>,
+    files: bool,
+) -> tracking::TrackingReport {
     let avatar = pliant_avatar::Avatar::builtin_default().expect("built-in avatar");
     let vertices = avatar.rest_vertices_by_bone();
     let dir = std::env::temp_dir().join(format!(
@@ -31,6 +41,9 @@ fn run_tracking_with(input: InputTiming, input_hz: f64, files: bool) -> tracking
     options.methods = Methods::All;
     options.input = input;
     options.input_rate_hz = Some(input_hz);
+    if let Some(rate) = rate_hz {
+        options.world.rate_hz = rate;
+    }
     options.out_dir = files.then(|| dir.clone());
     let report = tracking::run(&options).expect("tracking runs");
     eprintln!("{report}");
@@ -84,41 +97,64 @@ fn the_sweep_writes_its_files_and_ranks_the_methods_like_the_paper() {
 fn on_the_live_input_path_pliant_adds_almost_nothing_to_the_inputs_own_latency() {
     for hz in [60.0, 90.0, 120.0] {
         let report = run_tracking_with(InputTiming::Causal, hz, false);
-        let get = |c| report.method(c).expect("method ran");
-        let (pliant, oneway, weak) = (
-            get(Controller::Pliant),
-            get(Controller::Oneway),
-            get(Controller::PdWeak),
-        );
-        assert!(
-            pliant.peak_err_m <= oneway.peak_err_m + 0.010,
-            "{hz} Hz: PLIANT peak {} vs ONEWAY {}",
-            pliant.peak_err_m,
-            oneway.peak_err_m
-        );
-        assert!(
-            pliant.moving_err_m <= oneway.moving_err_m + 0.005,
-            "{hz} Hz: PLIANT moving {} vs ONEWAY {}",
-            pliant.moving_err_m,
-            oneway.moving_err_m
-        );
-        assert!(
-            pliant.overshoot_m <= 0.010,
-            "{hz} Hz: overshoot {}",
-            pliant.overshoot_m
-        );
-        assert!(
-            pliant.settle_s.is_some_and(|s| s <= 0.15),
-            "{hz} Hz: settle {:?}",
-            pliant.settle_s
-        );
-        assert!(
-            weak.peak_err_m >= 3.0 * pliant.peak_err_m,
-            "{hz} Hz: PD-WEAK peak {} vs PLIANT {}",
-            weak.peak_err_m,
-            pliant.peak_err_m
-        );
+        assert_live_targets(&report, &format!("{hz} Hz"));
     }
+}
+
+/// The same targets do not hinge on the physics rate: a held 60 Hz sample turns a joint by
+/// a whole input interval's angle in one physics step, so a faster physics rate makes the
+/// steps of the goal steeper (the elbow at 150 rad/s for one step at 240 Hz).
+#[test]
+fn the_live_targets_hold_at_60_and_240_hz_physics() {
+    for rate in [60.0, 240.0] {
+        let report = run_tracking_at(InputTiming::Causal, 60.0, Some(rate), false);
+        assert_live_targets(&report, &format!("60 Hz input, {rate} Hz physics"));
+    }
+}
+
+/// PLIANT's live-input targets against ONEWAY and PD-WEAK in one report.
+fn assert_live_targets(report: &tracking::TrackingReport, hz: &str) {
+    let oneway = report.method(Controller::Oneway).expect("method ran");
+    let limits = SweepLimits {
+        peak: oneway.peak_err_m + 0.010,
+        moving: oneway.moving_err_m + 0.005,
+        overshoot: 0.010,
+        settle: 0.15,
+    };
+    assert_pliant_within(report, hz, &limits);
+}
+
+/// The largest PLIANT errors a sweep may show (m, m, m, s).
+struct SweepLimits {
+    peak: f64,
+    moving: f64,
+    overshoot: f64,
+    settle: f64,
+}
+
+/// PLIANT within `limits`, and PD-WEAK's peak at least three times PLIANT's.
+fn assert_pliant_within(report: &tracking::TrackingReport, label: &str, limits: &SweepLimits) {
+    let pliant = report.method(Controller::Pliant).expect("method ran");
+    let weak = report.method(Controller::PdWeak).expect("method ran");
+    let checks = [
+        ("peak", pliant.peak_err_m, limits.peak),
+        ("moving", pliant.moving_err_m, limits.moving),
+        ("overshoot", pliant.overshoot_m, limits.overshoot),
+        (
+            "settle",
+            pliant.settle_s.unwrap_or(f64::INFINITY),
+            limits.settle,
+        ),
+    ];
+    for (what, value, limit) in checks {
+        assert!(value <= limit, "{label}: PLIANT {what} {value} > {limit}");
+    }
+    assert!(
+        weak.peak_err_m >= 3.0 * pliant.peak_err_m,
+        "{label}: PD-WEAK peak {} vs PLIANT {}",
+        weak.peak_err_m,
+        pliant.peak_err_m
+    );
 }
 
 /// The paper's setting (the sample for a step's end known before the step, an upper bound
@@ -127,37 +163,17 @@ fn on_the_live_input_path_pliant_adds_almost_nothing_to_the_inputs_own_latency()
 #[test]
 fn with_the_papers_lookahead_the_sweep_meets_the_project_tracking_targets() {
     let report = run_tracking_with(InputTiming::Lookahead, 120.0, false);
+    let limits = SweepLimits {
+        peak: 0.03,
+        moving: 0.01,
+        overshoot: 0.01,
+        settle: 0.10,
+    };
+    assert_pliant_within(&report, "lookahead", &limits);
     let get = |c| report.method(c).expect("method ran");
     let pliant = get(Controller::Pliant);
-    let weak = get(Controller::PdWeak);
     let strong = get(Controller::PdStrong);
     let oneway = get(Controller::Oneway);
-    assert!(
-        pliant.peak_err_m <= 0.03,
-        "PLIANT peak {}",
-        pliant.peak_err_m
-    );
-    assert!(
-        pliant.moving_err_m <= 0.01,
-        "PLIANT moving {}",
-        pliant.moving_err_m
-    );
-    assert!(
-        pliant.overshoot_m <= 0.01,
-        "PLIANT overshoot {}",
-        pliant.overshoot_m
-    );
-    assert!(
-        pliant.settle_s.is_some_and(|s| s <= 0.10),
-        "PLIANT settle {:?}",
-        pliant.settle_s
-    );
-    assert!(
-        weak.peak_err_m >= 3.0 * pliant.peak_err_m,
-        "PD-WEAK peak {} vs PLIANT {}",
-        weak.peak_err_m,
-        pliant.peak_err_m
-    );
     assert!(
         pliant.peak_err_m <= 1.5 * strong.peak_err_m,
         "PLIANT peak {} vs PD-STRONG {}",
