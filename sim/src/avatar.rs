@@ -6,6 +6,7 @@ use pliant_avatar::{HumanoidBone, Pose, PoseVelocity, RigidTransform, Skeleton};
 use rapier3d::prelude::{ImpulseJointHandle, PhysicsWorld};
 
 use crate::articulated::MomentumDefect;
+use crate::balance::{BalanceState, BalanceStatus, Plan};
 use crate::body::gains::{PdGains, gains_for, tracking_gains};
 use crate::body::{BodyModel, PartShape};
 use crate::config::{Controller, SimConfig};
@@ -18,6 +19,9 @@ use crate::rig::{ColliderSetup, Rig};
 use crate::robustness::{TargetOutcome, is_blown_up, sanitize_target};
 use crate::target::{TargetSample, TargetTrack, blend_pose, mean_velocity};
 use crate::tracking::{TrackingSim, tracking_root};
+
+/// The most a balance foot pin exerts, in the body's weights (see [`pin::insert`]).
+const FOOT_FORCE_BODY_WEIGHTS: f32 = 3.0;
 
 /// Counters of one avatar's input and recovery events.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -55,8 +59,19 @@ pub(crate) struct AvatarSim {
     targets: DriveTargets,
     /// The input pose at the end of the current step (what the body should match).
     end_pose: Pose,
+    /// The goal at the end of the current step: the input, or what the balance made of it.
+    goal_end: Pose,
     end_velocity: PoseVelocity,
     pins: Vec<(usize, ImpulseJointHandle)>,
+    /// The balance layer (with its foot pins, off while it is idle); `None` without
+    /// [`SimConfig::balance`] or legs.
+    balance: Option<(BalanceState, Vec<(usize, ImpulseJointHandle)>)>,
+    /// Impulse gifts gave the body in the last step, N·s (what the balance answers).
+    push: Vec3,
+    /// Per balance foot pin: whether a gift touched the foot or its shank in the last step.
+    /// Such a foot is not held (a foot pinned under a fallen weight, or against a gift lying
+    /// by it, would be squeezed out at speed): the gift moves it, as without the balance.
+    feet_touched: Vec<bool>,
     reflex: ReflexState,
     /// The trunk's parts (spine to head, and the shoulders): what the load reflex watches
     /// and stiffens.
@@ -116,10 +131,28 @@ impl AvatarSim {
                 HumanoidBone::RightLowerLeg,
             ] {
                 if let Some(k) = model.part_of(bone) {
-                    pins.push((k, pin::insert(main, &rig, k, transforms[k], gains)));
+                    pins.push((k, pin::insert(main, &rig, k, transforms[k], gains, None)));
                 }
             }
         }
+        let balance = config
+            .balance
+            .and_then(|b| Some((b, BalanceState::new(&model)?)))
+            .map(|(b, state)| {
+                let pins = state
+                    .feet()
+                    .into_iter()
+                    .map(|k| {
+                        // A foot carries the body: a few times its weight at most.
+                        let cap = FOOT_FORCE_BODY_WEIGHTS * 9.81 * model.total_mass();
+                        let joint =
+                            pin::insert(main, &rig, k, transforms[k], b.foot_gains, Some(cap));
+                        pin::set_enabled(main, joint, false);
+                        (k, joint)
+                    })
+                    .collect();
+                (state, pins)
+            });
         let track = TargetTrack::new(
             TargetSample {
                 time: now,
@@ -150,9 +183,13 @@ impl AvatarSim {
             previous: transforms.clone(),
             current: transforms,
             targets,
+            goal_end: pose.clone(),
             end_pose: pose,
             end_velocity: PoseVelocity::default(),
             pins,
+            balance,
+            push: Vec3::ZERO,
+            feet_touched: Vec::new(),
             reflex: ReflexState::default(),
             trunk,
             reflex_allowed: true,
@@ -245,6 +282,7 @@ impl AvatarSim {
             self.rig.teleport(main, &self.model, &current, &velocities);
         }
         self.drive.forget();
+        self.let_go_balance(main);
         // Whatever the switch, the tracking sim restarts at the input: it ran on while the
         // controller did not use it, or (out of ONEWAY) sat at the pose it was made in.
         self.tracking_in_sync = false;
@@ -261,6 +299,9 @@ impl AvatarSim {
     /// the main-sim drives (or the kinematic targets for ONEWAY).
     pub fn drive(&mut self, main: &mut PhysicsWorld, t: f64, dt: f32) {
         let (end_pose, end_velocity) = self.track.sample_at(t + f64::from(dt));
+        self.end_pose = end_pose;
+        let mut goal_end = self.end_pose.clone();
+        let plan = self.plan_balance(main, &mut goal_end, dt);
         // The goal of a step starts where the previous step's goal ended, so the goal path
         // is continuous whatever the input does: a live sample that differs from what was
         // expected (a new sample after a held one, a correction) is a change of the goal
@@ -269,7 +310,7 @@ impl AvatarSim {
         // PD aims exactly at the input pose of the step's end. (The input's own velocities
         // come from backward differences and filters and lag by half an input interval or
         // more; they are used only to extrapolate past the newest sample.)
-        let start = std::mem::replace(&mut self.end_pose, end_pose);
+        let start = std::mem::replace(&mut self.goal_end, goal_end);
         let resync = self.controller.uses_feedforward()
             && (!self.tracking_in_sync || !self.tracking.is_finite());
         let (pose, velocity) = if resync {
@@ -277,7 +318,7 @@ impl AvatarSim {
             // one-step catch-up from a goal that went stale while it was not used).
             (start, end_velocity.clone())
         } else {
-            let v = mean_velocity(&start, &self.end_pose, dt);
+            let v = mean_velocity(&start, &self.goal_end, dt);
             (start, v)
         };
         self.targets = DriveTargets::from_pose(&self.model, &pose, &velocity);
@@ -325,6 +366,9 @@ impl AvatarSim {
                         };
                         stiffening = self.reflex.update(reflex, deflection, self.k_stiff, dt);
                     }
+                    if let Some(plan) = &plan {
+                        stiffening = stiffening.max(plan.brace);
+                    }
                     self.tracking.step(&self.targets);
                     allowed_defect = self.tracking.momentum_defect();
                     Some((self.tracking.wrenches(), self.config.feedforward_root))
@@ -342,19 +386,110 @@ impl AvatarSim {
                         .load_reflex
                         .map_or(f32::INFINITY, |r| r.max_step_frequency),
                     root: self.config.root,
+                    root_horizontal: plan.as_ref().map(|p| {
+                        // Letting go: from the compliant gains to the configured ones.
+                        let stiff = (self.config.root.linear_p * k, self.config.root.linear_d * k);
+                        let blend = |soft: f32, stiff: f32| {
+                            soft.max(1e-6).powf(1.0 - p.release) * stiff.max(1e-6).powf(p.release)
+                        };
+                        (
+                            blend(p.root_horizontal.0, stiff.0),
+                            blend(p.root_horizontal.1, stiff.1),
+                        )
+                    }),
                     feedforward,
                     allowed_defect: self.config.momentum_bookkeeping.then_some(allowed_defect),
                 };
                 self.drive.apply(main, &self.rig, &self.model, &input, dt);
                 if let Some(gains) = self.config.foot_pinning {
+                    // While the balance holds the feet, it alone does.
+                    let on = plan.is_none();
                     let transforms = self.targets.part_transforms(&self.model);
                     let velocities = self.targets.part_velocities(&self.model, &transforms);
                     for &(k, joint) in &self.pins {
-                        pin::drive(main, joint, transforms[k], velocities[k], gains);
+                        pin::set_enabled(main, joint, on);
+                        if on {
+                            pin::drive(main, joint, transforms[k], velocities[k], gains);
+                        }
                     }
                 }
+                self.drive_balance_pins(main, plan.as_ref());
             }
         }
+    }
+
+    /// The balance's plan for this step (rewriting `goal`), or `None` while it is idle.
+    fn plan_balance(&mut self, main: &PhysicsWorld, goal: &mut Pose, dt: f32) -> Option<Plan> {
+        let push = std::mem::take(&mut self.push);
+        let config = self.config.balance?;
+        let (state, _) = self.balance.as_mut()?;
+        if self.controller != Controller::Pliant {
+            state.let_go();
+            return None;
+        }
+        let hips = self.rig.joint_state(main, &self.model, 0)?;
+        let feet = state.feet().map(|k| self.current[k]);
+        state.plan(
+            &config,
+            &self.model,
+            &self.goal_end,
+            goal,
+            hips,
+            feet,
+            [0, 1].map(|i| self.feet_touched.get(i).copied().unwrap_or(false)),
+            push,
+            self.k_stiff,
+            dt,
+        )
+    }
+
+    /// Holds the feet where the balance's plan says, or frees them while it is idle.
+    fn drive_balance_pins(&self, main: &mut PhysicsWorld, plan: Option<&Plan>) {
+        let (Some(config), Some((_, pins))) = (self.config.balance, &self.balance) else {
+            return;
+        };
+        for (i, &(k, joint)) in pins.iter().enumerate() {
+            let touched = self.feet_touched.get(i).copied().unwrap_or(false);
+            let foot = plan
+                .filter(|_| !touched)
+                .and_then(|p| p.feet.iter().find(|f| f.0 == k));
+            pin::set_enabled(main, joint, foot.is_some());
+            if let Some(&(_, goal, velocity)) = foot {
+                pin::drive(main, joint, goal, velocity, config.foot_gains);
+            }
+        }
+    }
+
+    /// Stops the balance at once and frees the feet (a reset, a controller switch).
+    fn let_go_balance(&mut self, main: &mut PhysicsWorld) {
+        if let Some((state, _)) = &mut self.balance {
+            state.let_go();
+        }
+        self.drive_balance_pins(main, None);
+    }
+
+    /// Tells the balance which parts gifts touched in the last step (`touched(part)`).
+    pub fn set_gift_touch(&mut self, touched: impl Fn(usize) -> bool) {
+        self.feet_touched.clear();
+        if let Some((_, pins)) = &self.balance {
+            for &(k, _) in pins {
+                let shank = self.model.parts()[k].parent;
+                self.feet_touched
+                    .push(touched(k) || shank.is_some_and(&touched));
+            }
+        }
+    }
+
+    /// Adds an impulse gifts gave the body (N·s, world) for the balance to answer.
+    pub fn add_push(&mut self, impulse: Vec3) {
+        if impulse.is_finite() {
+            self.push += impulse;
+        }
+    }
+
+    /// What the balance layer is doing; `None` without one.
+    pub fn balance_status(&self) -> Option<BalanceStatus> {
+        self.balance.as_ref().map(|(s, _)| s.status(&self.model))
     }
 
     /// Tells the avatar what touched its body in the last step: a gift (pressing with at
@@ -406,6 +541,8 @@ impl AvatarSim {
         self.tracking.reset(&self.model, &targets);
         self.drive.forget();
         self.reflex.relax();
+        self.let_go_balance(main);
+        self.goal_end.clone_from(&self.end_pose);
         self.current.clone_from(&goal_transforms);
         self.previous.clone_from(&goal_transforms);
         self.counters.resets += 1;

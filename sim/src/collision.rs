@@ -1,8 +1,9 @@
 //! How the main world tells its colliders apart: the collision groups (the scene, the
 //! gifts, one per avatar) and the deepest contact between two avatars.
 
+use glam::Vec3;
 use pliant_avatar::HumanoidBone;
-use rapier3d::prelude::{Group, InteractionGroups, InteractionTestMode, PhysicsWorld};
+use rapier3d::prelude::{Collider, Group, InteractionGroups, InteractionTestMode, PhysicsWorld};
 
 use crate::hit::decode_avatar;
 
@@ -100,4 +101,53 @@ pub(crate) fn deepest_avatar_contact(
         }
     }
     deepest
+}
+
+/// The deepest interpenetration (m) of the avatar in `slot` into the scene's static boxes
+/// (the floor, walls) now; 0 when none overlaps. The narrow phase's pairs are the
+/// candidates; each is measured at the bodies' present poses (a manifold's points were
+/// computed before the step moved them) by separating axes along the box's faces, with the
+/// avatar shape's support points. (parry's general box–box query loses its precision against
+/// a floor tens of metres wide.)
+pub(crate) fn deepest_scene_contact(main: &PhysicsWorld, slot: u32) -> f32 {
+    let mut deepest = 0.0_f32;
+    for pair in main.narrow_phase.contact_pairs() {
+        let collider = |h| main.colliders.get(h);
+        let (Some(c1), Some(c2)) = (collider(pair.collider1), collider(pair.collider2)) else {
+            continue;
+        };
+        let is_scene = |c: &Collider| c.collision_groups().memberships == SCENE_GROUP;
+        let is_ours = |c: &Collider| decode_avatar(c.user_data).is_some_and(|(s, _)| s == slot);
+        let depth = if is_scene(c1) && is_ours(c2) {
+            box_penetration(c1, c2)
+        } else if is_scene(c2) && is_ours(c1) {
+            box_penetration(c2, c1)
+        } else {
+            continue;
+        };
+        deepest = deepest.max(depth);
+    }
+    deepest
+}
+
+/// How deep the convex `other` reaches into the box collider `scene` (0 when apart, or
+/// when either is not of that kind).
+fn box_penetration(scene: &Collider, other: &Collider) -> f32 {
+    let (Some(cuboid), Some(support)) = (scene.shape().as_cuboid(), other.shape().as_support_map())
+    else {
+        return 0.0;
+    };
+    let (pose, at) = (scene.position(), other.position());
+    let mut depth = f32::INFINITY;
+    for (axis, half) in [Vec3::X, Vec3::Y, Vec3::Z]
+        .into_iter()
+        .zip(cuboid.half_extents.to_array())
+    {
+        let a = pose.rotation * axis;
+        let centre = a.dot(pose.translation);
+        let high = a.dot(support.support_point(at, a)) - centre;
+        let low = a.dot(support.support_point(at, -a)) - centre;
+        depth = depth.min((half - low).min(high + half));
+    }
+    depth.max(0.0)
 }

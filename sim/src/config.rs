@@ -153,6 +153,68 @@ pub struct SimConfig {
     /// Beyond the paper: stiffen the body while a load holds it away from the performer's
     /// pose (`None` = the paper's constant weak PD). See [`LoadReflex`].
     pub load_reflex: Option<LoadReflex>,
+    /// Beyond the paper (§5): keep balance under heavy pushes — a compliant root, planted
+    /// feet, steps (`None` = the paper's root PD). See [`Balance`].
+    pub balance: Option<Balance>,
+}
+
+/// A balance layer (beyond the paper, §5; PLIANT only): the paper nails the hips to the
+/// performer's root with a stiff PD, so a heavy push folds the spine around a fixed pelvis
+/// and the feet never move. With this, a push that would carry the root more than
+/// [`Balance::trigger_m`] makes the root compliant (horizontally a soft, critically damped
+/// spring to the tracked root; vertically and in rotation the paper's PD), holds every
+/// foot that carries weight where it stands (a world PD on the foot, the legs re-solved
+/// to reach it), and steps — one foot at a time, swung to where the pushed body will need
+/// it — whenever a foot stands too far from that place; as the root comes back, the feet
+/// step back under the performer's stance, and the layer lets go. Smaller pushes, and every
+/// contact-free moment, leave the paper's root untouched. What pushes counts: gifts (a
+/// partner's touch is the performers' to act out, as for the load reflex).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct Balance {
+    /// A push wakes the balance when, with the compliant root, it would carry the root at
+    /// least this far, m.
+    pub trigger_m: f32,
+    /// Natural frequency of the compliant root's spring to the tracked root (critically
+    /// damped), rad/s, for legs 0.8 m long at k_stiff 1 (it goes as 1/√length, as a
+    /// pendulum's, and as √k_stiff): about how fast the body comes back.
+    pub root_frequency: f32,
+    /// A foot steps when the place it should stand is farther than this from where it
+    /// stands, in leg lengths.
+    pub step_threshold: f32,
+    /// Once the body has come to rest, a foot still farther than this from its place takes
+    /// one more small step, m.
+    pub settle_m: f32,
+    /// Seconds a foot is in the air per step.
+    pub swing_s: f32,
+    /// How high a step lifts the foot, in leg lengths (short steps lift less).
+    pub lift: f32,
+    /// The world PD that holds a planted foot and carries a swinging one.
+    pub foot_gains: RootGains,
+    /// How much the trunk braces while the body takes a push: a factor on the P of the
+    /// trunk's and shoulders' joints (D grows with its square root), as the load reflex
+    /// stiffens them (1 = not at all).
+    pub brace: f32,
+}
+
+impl Default for Balance {
+    fn default() -> Self {
+        Self {
+            trigger_m: 0.02,
+            root_frequency: 4.5,
+            step_threshold: 0.1,
+            settle_m: 0.006,
+            swing_s: 0.3,
+            lift: 0.08,
+            foot_gains: RootGains {
+                linear_p: 20_000.0,
+                linear_d: 2_000.0,
+                angular_p: 2_000.0,
+                angular_d: 200.0,
+            },
+            brace: 4.0,
+        }
+    }
 }
 
 /// A load reflex (beyond the paper; PLIANT only): the paper's weak PD cannot carry a load
@@ -235,16 +297,18 @@ impl Default for SimConfig {
             switch_blend_s: 0.25,
             limits: Limits::default(),
             load_reflex: Some(LoadReflex::default()),
+            balance: Some(Balance::default()),
         }
     }
 }
 
 impl SimConfig {
     /// The paper's simulation exactly: every mechanism beyond it off (the load reflex, the
-    /// root feedforward). What `--paper` selects.
+    /// root feedforward, the balance). What `--paper` selects.
     pub fn paper() -> Self {
         Self {
             load_reflex: None,
+            balance: None,
             feedforward_root: false,
             ..Self::default()
         }
@@ -254,6 +318,7 @@ impl SimConfig {
     pub fn without_extensions(mut self) -> Self {
         let paper = Self::paper();
         self.load_reflex = paper.load_reflex;
+        self.balance = paper.balance;
         self.feedforward_root = paper.feedforward_root;
         self
     }

@@ -49,6 +49,10 @@ pub struct HitEvent {
 #[derive(Default)]
 pub(crate) struct HitTracker {
     pressing: BTreeSet<(u64, u32, usize)>,
+    /// Impulse every gift contact gave each avatar slot in the last collected step, N·s.
+    pushes: Vec<Vec3>,
+    /// Impulse (N·s) gifts gave every (slot, part) they touched in the last collected step.
+    touched: std::collections::BTreeMap<(u32, usize), f32>,
     pub events: Vec<HitEvent>,
 }
 
@@ -62,6 +66,21 @@ impl HitTracker {
         self.pressing.iter().any(|&(_, s, _)| s == slot)
     }
 
+    /// The impulse gifts gave the avatar in `slot` in the last collected step (every
+    /// contact, however light), N·s, world.
+    pub fn push_on(&self, slot: u32) -> Vec3 {
+        self.pushes
+            .get(slot as usize)
+            .copied()
+            .unwrap_or(Vec3::ZERO)
+    }
+
+    /// The impulse (N·s) gifts gave part `part` of the avatar in `slot` in the last collected
+    /// step (0 when none touched it).
+    pub fn impulse_on(&self, slot: u32, part: usize) -> f32 {
+        self.touched.get(&(slot, part)).copied().unwrap_or(0.0)
+    }
+
     /// Scans the contacts of every gift after a step.
     pub fn collect(
         &mut self,
@@ -72,6 +91,8 @@ impl HitTracker {
         now: f64,
     ) {
         let mut still_pressing = BTreeSet::new();
+        self.pushes.iter_mut().for_each(|p| *p = Vec3::ZERO);
+        self.touched.clear();
         for gift in &gifts.live {
             for pair in world.narrow_phase.contact_pairs_with(gift.collider) {
                 let (other, sign) = if pair.collider1 == gift.collider {
@@ -88,6 +109,16 @@ impl HitTracker {
                 // The pair's impulse pushes collider2 along the normal from collider1.
                 let impulse_on_avatar = pair.total_impulse() * sign;
                 let magnitude = pair.total_impulse_magnitude();
+                if let Some(push) = usize::try_from(slot).ok().map(|s| {
+                    if self.pushes.len() <= s {
+                        self.pushes.resize(s + 1, Vec3::ZERO);
+                    }
+                    &mut self.pushes[s]
+                }) && impulse_on_avatar.is_finite()
+                {
+                    *push += impulse_on_avatar;
+                }
+                *self.touched.entry((slot, part)).or_default() += magnitude;
                 if magnitude < min_impulse {
                     continue;
                 }

@@ -26,6 +26,7 @@
 
 mod articulated;
 mod avatar;
+mod balance;
 pub mod body;
 mod collision;
 mod config;
@@ -45,10 +46,11 @@ mod target;
 mod tracking;
 mod world;
 
+pub use balance::{BalanceStatus, FootStatus};
 pub use collision::MAX_AVATARS;
 pub use config::{
-    AvatarConfig, BodyConfig, Controller, GainRule, Limits, LoadReflex, RootGains, SimConfig,
-    WorldConfig,
+    AvatarConfig, Balance, BodyConfig, Controller, GainRule, Limits, LoadReflex, RootGains,
+    SimConfig, WorldConfig,
 };
 pub use error::SimError;
 pub use gift::{GiftCollider, GiftInfo, GiftSpec};

@@ -14,7 +14,7 @@ use glam::Vec3;
 use pliant_avatar::RigidTransform;
 use rapier3d::prelude::PhysicsWorld;
 
-use crate::articulated::{ArticulatedBody, MomentumDefect};
+use crate::articulated::{ArticulatedBody, MomentumDefect, RootPd};
 use crate::body::BodyModel;
 use crate::body::gains::PdGains;
 use crate::config::RootGains;
@@ -56,6 +56,9 @@ pub struct DriveInput<'a> {
     pub max_step_frequency: f32,
     /// Root gains before k_stiff.
     pub root: RootGains,
+    /// The balance's compliant root ([`crate::Balance`]): horizontal linear (P, D) that
+    /// replace the root's (not scaled by k_stiff); `None`: the root PD as configured.
+    pub root_horizontal: Option<(f32, f32)>,
     /// The tracking sim's torques (PLIANT), and whether its root wrench is fed too.
     pub feedforward: Option<(&'a DriveWrenches, bool)>,
     /// With momentum bookkeeping ([`crate::SimConfig::momentum_bookkeeping`]): the
@@ -145,11 +148,16 @@ impl MainDrive {
             }
             &self.extra
         });
+        let mut root = RootPd::from(input.root.scaled(input.k_stiff));
+        if let Some((p, d)) = input.root_horizontal {
+            (root.linear_p.x, root.linear_p.z) = (p, p);
+            (root.linear_d.x, root.linear_d.z) = (d, d);
+        }
         self.body.set_momentum_bookkeeping(input.allowed_defect);
         self.body.drive_velocities(
             input.targets,
             &self.gains,
-            input.root.scaled(input.k_stiff),
+            root,
             extra,
             dt,
             &mut self.velocities,

@@ -21,13 +21,16 @@ const AXES: [JointAxis; 6] = [
     JointAxis::AngZ,
 ];
 
-/// Adds a pin from the rig's anchor to part `k`, currently at `at`.
+/// Adds a pin from the rig's anchor to part `k`, currently at `at`; `max_force`, when given,
+/// caps what it may exert (N on each linear axis; N·m on each angular axis, a tenth of
+/// it): a foot held against a gift wedged under it gives way instead of launching it.
 pub fn insert(
     world: &mut PhysicsWorld,
     rig: &Rig,
     k: usize,
     at: RigidTransform,
     gains: RootGains,
+    max_force: Option<f32>,
 ) -> ImpulseJointHandle {
     let mut joint = GenericJointBuilder::new(JointAxesMask::empty())
         .local_frame1(Pose::from_parts(at.translation, at.rotation))
@@ -41,8 +44,28 @@ pub fn insert(
         joint = joint
             .motor_model(axis, MotorModel::ForceBased)
             .set_motor(axis, 0.0, 0.0, p, d);
+        if let Some(cap) = max_force.filter(|f| f.is_finite() && *f > 0.0) {
+            let cap = if i < 3 { cap } else { 0.1 * cap };
+            joint = joint.motor_max_force(axis, cap);
+        }
     }
     world.insert_impulse_joint(rig.anchor, rig.bodies[k], joint)
+}
+
+/// Turns the pin on (all six motor axes, as [`insert`] made it) or off (no axes: a pin
+/// with zero gains would still be a rigid velocity lock, so the axes are cleared).
+pub fn set_enabled(world: &mut PhysicsWorld, joint: ImpulseJointHandle, enabled: bool) {
+    let Some(joint) = world.impulse_joints.get_mut(joint, false) else {
+        return;
+    };
+    let axes = if enabled {
+        JointAxesMask::all()
+    } else {
+        JointAxesMask::empty()
+    };
+    if joint.data.motor_axes != axes {
+        joint.data.motor_axes = axes;
+    }
 }
 
 /// Moves the pin's goal to `goal` with the goal's (joint linear, angular) velocity.

@@ -245,6 +245,18 @@ impl Rig {
         }));
     }
 
+    /// Part `k`'s joint (position, linear velocity), world; `None` if its body is gone.
+    pub fn joint_state(
+        &self,
+        world: &PhysicsWorld,
+        model: &BodyModel,
+        k: usize,
+    ) -> Option<(Vec3, Vec3)> {
+        let body = world.bodies.get(*self.bodies.get(k)?)?;
+        let com = *body.rotation() * model.parts().get(k)?.inertia.com;
+        Some((body.translation(), body.linvel() - body.angvel().cross(com)))
+    }
+
     /// Limits every joint's angular speed relative to its parent to `max` rad/s (root to
     /// leaves, so a child is limited against its parent's limited motion). A light part
     /// struck off centre — a hand grazed by a spinning ball — would otherwise spin at

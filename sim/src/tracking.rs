@@ -55,8 +55,13 @@ impl TrackingSim {
     /// can amplify any difference at all, so without this PLIANT under a still input would
     /// only be PD-WEAK to within chaos instead of exactly.
     pub fn step(&mut self, targets: &DriveTargets) -> &DriveWrenches {
-        self.body
-            .step(targets, &self.gains, self.root, self.dt, &mut self.wrenches);
+        self.body.step(
+            targets,
+            &self.gains,
+            self.root.into(),
+            self.dt,
+            &mut self.wrenches,
+        );
         let round = |v: &mut glam::Vec3| {
             if v.length() < ROUNDING_TORQUE {
                 *v = glam::Vec3::ZERO;

@@ -181,6 +181,8 @@ fn foot_pinning_keeps_the_feet_planted_under_a_head_hit() {
         let mut world = World::new(WorldConfig::default());
         let mut config = AvatarConfig::default();
         config.sim.foot_pinning = pinning;
+        // The balance would take this hit with steps; the pins are measured on their own.
+        config.sim.balance = None;
         let id = world.add_avatar(&skeleton, None, config).expect("avatar");
         let head = skeleton.rest_position(HumanoidBone::Head).expect("head");
         let foot_rest = skeleton

@@ -32,6 +32,32 @@ pub use momentum::MomentumDefect;
 use part::{PartConstants, PartScratch};
 use spatial::{Force, Inertia, Motion, skew, solve6};
 
+/// The root PD as the solver applies it: linear gains per world axis (the balance's
+/// compliant root is soft horizontally and keeps the paper's stiffness vertically),
+/// angular gains as [`RootGains`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RootPd {
+    /// Linear P per world axis, N/m.
+    pub linear_p: Vec3,
+    /// Linear D per world axis, N·s/m.
+    pub linear_d: Vec3,
+    /// Angular P, N·m/rad.
+    pub angular_p: f32,
+    /// Angular D, N·m·s/rad.
+    pub angular_d: f32,
+}
+
+impl From<RootGains> for RootPd {
+    fn from(g: RootGains) -> Self {
+        Self {
+            linear_p: Vec3::splat(g.linear_p),
+            linear_d: Vec3::splat(g.linear_d),
+            angular_p: g.angular_p,
+            angular_d: g.angular_d,
+        }
+    }
+}
+
 /// One avatar's body as an articulated tree (floating hips, ball joints), in f64.
 #[derive(Clone, Debug)]
 pub struct ArticulatedBody {
@@ -46,8 +72,8 @@ pub struct ArticulatedBody {
     scratch: Vec<PartScratch>,
     /// Explicit root PD wrench of this step: (moment about the hips, force).
     root_wrench0: (DVec3, DVec3),
-    /// Root armatures `h(hP + D)`: (angular, linear).
-    root_armature: (f64, f64),
+    /// Root armatures `h(hP + D)`: (angular, linear per world axis).
+    root_armature: (f64, DVec3),
     /// Subtree momenta and a zero velocity field for [`ArticulatedBody::set_state`]'s
     /// projection (kept to avoid allocating).
     momentum: Vec<Force>,
@@ -112,7 +138,7 @@ impl ArticulatedBody {
             hips_velocity: DVec3::ZERO,
             scratch: vec![PartScratch::default(); n],
             root_wrench0: (DVec3::ZERO, DVec3::ZERO),
-            root_armature: (0.0, 0.0),
+            root_armature: (0.0, DVec3::ZERO),
             momentum: Vec::with_capacity(n),
             momentum_angular: Vec::with_capacity(n),
             total_mass: 0.0,
@@ -205,7 +231,7 @@ impl ArticulatedBody {
         &mut self,
         targets: &DriveTargets,
         gains: &[PdGains],
-        root: RootGains,
+        root: RootPd,
         dt: f32,
         out: &mut DriveWrenches,
     ) {
@@ -287,7 +313,7 @@ impl ArticulatedBody {
         &mut self,
         targets: &DriveTargets,
         gains: &[PdGains],
-        root: RootGains,
+        root: RootPd,
         extra: Option<&DriveWrenches>,
         dt: f32,
         out: &mut Vec<(Vec3, Vec3)>,
@@ -335,7 +361,7 @@ impl ArticulatedBody {
         &mut self,
         targets: &DriveTargets,
         gains: &[PdGains],
-        root: RootGains,
+        root: RootPd,
         extra: Option<&DriveWrenches>,
         h: f64,
     ) -> (DVec3, DVec3) {
@@ -435,8 +461,8 @@ impl ArticulatedBody {
     }
 
     /// The explicit part of the root PD (hips to its world goal) and its armatures.
-    fn root_pd(&mut self, targets: &DriveTargets, root: RootGains, h: f64) {
-        let (lp, ld) = (f64::from(root.linear_p), f64::from(root.linear_d));
+    fn root_pd(&mut self, targets: &DriveTargets, root: RootPd, h: f64) {
+        let (lp, ld) = (d3(root.linear_p), d3(root.linear_d));
         let (ap, ad) = (f64::from(root.angular_p), f64::from(root.angular_d));
         let goal_velocity = d3(targets.hips_velocity);
         let force = lp * (d3(targets.hips_position) - self.hips + h * goal_velocity)
@@ -508,7 +534,7 @@ impl ArticulatedBody {
         let with_armature = Inertia {
             a: at_hips.a + DMat3::from_diagonal(DVec3::splat(angular_armature)),
             b: at_hips.b,
-            c: at_hips.c + DMat3::from_diagonal(DVec3::splat(linear_armature)),
+            c: at_hips.c + DMat3::from_diagonal(linear_armature),
         };
         let (moment0, force0) = self.root_wrench0;
         let p = s.bias_force;

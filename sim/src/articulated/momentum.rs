@@ -146,7 +146,7 @@ impl ArticulatedBody {
             scratch.tau0 = momentum.moment_about(scratch.joint);
         }
         self.root_wrench0 = (subtree[0].moment_about(self.hips), subtree[0].force);
-        self.root_armature = (0.0, 0.0);
+        self.root_armature = (0.0, DVec3::ZERO);
         self.momentum = subtree;
         // H q̇ = p is forward dynamics at zero velocity with p as the force: one ABA sweep.
         self.backward_pass();

@@ -69,10 +69,10 @@ fn momentum_drift(rate: usize) -> f64 {
     let mut wrenches = DriveWrenches::default();
     let n = rate;
     let dt = 1.0 / n as f32;
-    body.step(&targets, &gains, NO_ROOT, dt, &mut wrenches);
+    body.step(&targets, &gains, NO_ROOT.into(), dt, &mut wrenches);
     let start = linear_momentum(&body);
     for _ in 0..n {
-        body.step(&targets, &gains, NO_ROOT, dt, &mut wrenches);
+        body.step(&targets, &gains, NO_ROOT.into(), dt, &mut wrenches);
     }
     let end = linear_momentum(&body);
     assert!(start.length() > 1.0, "the test must move: {start}");
@@ -130,7 +130,7 @@ fn difference_from_rapier(rate: usize) -> f32 {
     for _ in 0..n / 5 {
         rig.drive(&mut world, &goal, &gains, 1.0, root);
         world.step();
-        body.step(&goal, &gains, root, dt, &mut wrenches);
+        body.step(&goal, &gains, root.into(), dt, &mut wrenches);
         rig.transforms(&world, &mut theirs);
         body.transforms(&mut ours);
         for (k, (a, b)) in ours.iter().zip(&theirs).enumerate() {
@@ -176,7 +176,7 @@ fn the_read_back_torque_is_the_pd_law_at_the_new_velocity() {
     let before_relative = body.angular[k] - body.angular[p];
     let dt = 1.0 / 120.0;
     let mut wrenches = DriveWrenches::default();
-    body.step(&goal, &gains, NO_ROOT, dt, &mut wrenches);
+    body.step(&goal, &gains, NO_ROOT.into(), dt, &mut wrenches);
     let h = f64::from(dt);
     let g = gains[k];
     let (stiffness, damping) = (f64::from(g.stiffness), f64::from(g.damping));
