@@ -27,3 +27,23 @@ pub fn bone_pose(
         .body_pose(id, bone)
         .ok_or(EvalError::MissingBone(bone))
 }
+
+/// The collision-shape centre of the first of `bones` that avatar `id` has a body for, world
+/// (where a thrown cube is aimed; an upper chest falls back to the chest and the spine).
+pub fn aim_point(
+    world: &World,
+    id: AvatarId,
+    bones: &[HumanoidBone],
+) -> Result<(HumanoidBone, Vec3), EvalError> {
+    let shapes = world.body_shapes(id)?;
+    let (bone, shape) = bones
+        .iter()
+        .find_map(|&b| shapes.iter().find(|(s, _)| *s == b).copied())
+        .ok_or(EvalError::MissingBone(
+            bones.first().copied().unwrap_or(HumanoidBone::Hips),
+        ))?;
+    Ok((
+        bone,
+        bone_pose(world, id, bone)?.transform_point(shape_centre(&shape)),
+    ))
+}

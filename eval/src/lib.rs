@@ -19,6 +19,7 @@
 #![cfg_attr(test, allow(clippy::unwrap_used))]
 
 mod avatar_ref;
+pub mod balance;
 pub mod bench;
 mod body;
 mod csv;

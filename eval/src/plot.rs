@@ -73,7 +73,7 @@ pub fn register_embedded_font() {
     });
 }
 
-fn plot_error(path: &Path, message: impl std::fmt::Display) -> EvalError {
+pub(crate) fn plot_error(path: &Path, message: impl std::fmt::Display) -> EvalError {
     EvalError::Plot {
         path: path.to_path_buf(),
         message: message.to_string(),

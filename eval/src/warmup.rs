@@ -89,6 +89,13 @@ pub fn lone_avatar(
     Ok((world, id, origin))
 }
 
+/// The IK's neutral stance of `skeleton`: the still pose hits and pushes are thrown at.
+pub fn neutral_stance(skeleton: &pliant_avatar::Skeleton) -> Pose {
+    pliant_ik::BodySolver::new(skeleton, pliant_ik::SolverConfig::default())
+        .solve(0.0, &pliant_ik::motions::neutral_targets(skeleton))
+        .pose
+}
+
 /// The number of physics steps in `seconds` (at least one when positive).
 pub fn steps_for(world: &World, seconds: f64) -> usize {
     if !(seconds.is_finite() && seconds > 0.0) {

@@ -2,7 +2,9 @@
 
 use std::path::PathBuf;
 
-use pliant_eval::{EvalAvatar, InputTiming, Methods, hit, matrix, report, scenes, tracking};
+use pliant_eval::{
+    EvalAvatar, InputTiming, Methods, balance, hit, matrix, report, scenes, tracking,
+};
 use pliant_sim::SimConfig;
 
 use super::inspect::load_avatar_arg;
@@ -58,6 +60,30 @@ pub enum EvalWhich {
         #[arg(long, default_value = "1")]
         kstiff: String,
     },
+    /// Beyond the paper (§5): cubes of 1, 10, 20 and 40 kg at 4 m/s into the chest, the back
+    /// and each side of a standing avatar; per push the steps taken, how far a standing foot
+    /// slid, the root's displacement and return, the lowest head height and the floor
+    /// penetration; a CSV and a contact sheet per push with `--out`.
+    Balance {
+        /// A `.vrm`/`.glb` file, or `default` for the built-in avatar.
+        #[arg(long, default_value = "default")]
+        avatar: String,
+        /// Cube masses in kg, comma-separated.
+        #[arg(long, default_value = "1,10,20,40")]
+        mass: String,
+        /// Push directions, comma-separated: chest, back, left, right.
+        #[arg(long, default_value = "chest,back,left,right")]
+        direction: String,
+        /// Cube speed, m/s.
+        #[arg(long, default_value_t = 4.0)]
+        speed: f32,
+        /// k_stiff of the pushed avatar.
+        #[arg(long, default_value_t = 1.0)]
+        kstiff: f32,
+        /// Output folder, JSON, `--paper` (the paper's root: no balance layer).
+        #[command(flatten)]
+        output: EvalOutputArgs,
+    },
     /// Every evaluation on a family of avatars: generated mannequin variants and the
     /// humanoid models of `--models` folders; one table, `failures` = cases missing a
     /// target.
@@ -110,7 +136,7 @@ pub struct EvalOutputArgs {
     #[arg(long)]
     pub json: bool,
     /// The paper's simulation exactly: every mechanism beyond it (the load reflex, the root
-    /// feedforward) off.
+    /// feedforward, the balance) off.
     #[arg(long)]
     pub paper: bool,
 }
@@ -194,6 +220,49 @@ pub fn run(args: &EvalArgs) -> Result<(), CliError> {
             })?;
             let report = hit::run(&options).map_err(CliError::usage)?;
             print_report(&report, common.output.json)
+        }
+        EvalWhich::Balance {
+            avatar,
+            mass,
+            direction,
+            speed,
+            kstiff,
+            output,
+        } => {
+            let avatar = load_avatar_arg(avatar).map_err(CliError::unusable)?;
+            let vertices = avatar.rest_vertices_by_bone();
+            let mut options = balance::BalanceOptions::new(EvalAvatar::new(
+                &avatar.skeleton,
+                Some(vertices.as_slice()),
+            ));
+            options.out_dir = output.out.clone();
+            options.sim = output.sim();
+            options.masses_kg = parse_list(mass, "--mass", 0.01..=100_000.0)?;
+            options.directions = direction
+                .split(',')
+                .map(|d| {
+                    balance::PushDirection::parse(d.trim()).ok_or_else(|| {
+                        CliError::usage(format!(
+                            "--direction {d:?}: expected chest, back, left or right"
+                        ))
+                    })
+                })
+                .collect::<Result<_, _>>()?;
+            if !(speed.is_finite() && (0.0..=100.0).contains(speed) && *speed > 0.0) {
+                return Err(CliError::usage(format!(
+                    "--speed {speed}: expected 0..100 m/s"
+                )));
+            }
+            options.speed_m_s = *speed;
+            if !(kstiff.is_finite() && (K_STIFF_RANGE.0..=K_STIFF_RANGE.1).contains(kstiff)) {
+                return Err(CliError::usage(format!(
+                    "--kstiff {kstiff}: expected {} to {}",
+                    K_STIFF_RANGE.0, K_STIFF_RANGE.1
+                )));
+            }
+            options.k_stiff = *kstiff;
+            let report = balance::run(&options).map_err(CliError::usage)?;
+            print_report(&report, output.json)
         }
         EvalWhich::Matrix {
             models,

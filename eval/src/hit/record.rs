@@ -2,7 +2,6 @@
 
 use glam::Vec3;
 use pliant_avatar::{HumanoidBone, PoseVelocity};
-use pliant_ik::{BodySolver, SolverConfig};
 use pliant_sim::body::PartShape;
 use pliant_sim::{Controller, GiftSpec};
 
@@ -61,9 +60,7 @@ pub fn record(
     k_stiff: f32,
 ) -> Result<HitTrace, EvalError> {
     let skeleton = options.avatar.skeleton;
-    let pose = BodySolver::new(skeleton, SolverConfig::default())
-        .solve(0.0, &pliant_ik::motions::neutral_targets(skeleton))
-        .pose;
+    let pose = warmup::neutral_stance(skeleton);
     let (mut world, id, _) = warmup::lone_avatar(
         &options.world,
         options.avatar,
