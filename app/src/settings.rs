@@ -12,6 +12,7 @@ use std::path::{Path, PathBuf};
 
 mod keep_bad;
 mod schema;
+mod sim_switches;
 #[cfg(test)]
 mod test_dir;
 mod validate;

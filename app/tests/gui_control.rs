@@ -1,7 +1,8 @@
 //! The control window clicked through by label with egui_kittest, on the real runtime:
-//! switch the method, change k_stiff, drop a gift and see the object count rise, load a bad
-//! file and see the error, open the stream window; and (with a GPU adapter, lavapipe counts)
-//! the 3-D view drawn through the wgpu paint callback.
+//! switch the method, change k_stiff, drop a gift and see the object count rise, shove the
+//! avatar and see it step, switch its balance off, load a bad file and see the error, open
+//! the stream window; and
+//! (with a GPU adapter, lavapipe counts) the 3-D view drawn through the wgpu paint callback.
 
 use std::path::PathBuf;
 use std::time::{Duration, Instant};
@@ -367,6 +368,121 @@ fn a_scene_preset_brings_the_scripted_partner_and_stop_puts_the_stage_back() {
             .is_some_and(|s| s.avatars.iter().all(|a| !a.name.contains("Handshake")))
     });
     assert!(back, "stopping the scene removes the partner");
+}
+
+#[test]
+fn the_shove_throws_a_heavy_cube_into_the_chest_and_the_avatar_steps() {
+    let mut harness = harness("shove");
+    harness.step();
+    harness.get_by_label("Scenes").click();
+    harness.step();
+    let subject = |app: &PliantApp| {
+        let snapshot = app.runtime().snapshot()?;
+        let view = snapshot
+            .avatars
+            .iter()
+            .find(|a| a.slot == 0 && !a.twin)?
+            .clone();
+        Some((snapshot.sim_time_s, view))
+    };
+    assert!(
+        step_until(&mut harness, Duration::from_secs(5), |app| {
+            subject(app).is_some_and(|(_, v)| v.balance.as_ref().is_some_and(|b| !b.active))
+        }),
+        "the default avatar has an idle balance"
+    );
+    let (_, before) = subject(harness.state()).expect("published");
+    let chest_height = before.pose.hips_position.y + 0.3;
+    harness.get_by_label("Shove").click();
+    // The 0.3 m cube, at the subject's chest height, half a metre in front of it (+Z).
+    let shove = |app: &PliantApp| {
+        app.runtime().snapshot().and_then(|s| {
+            s.gifts
+                .iter()
+                .find(|g| {
+                    (g.half_extents - glam::Vec3::splat(0.15))
+                        .abs()
+                        .max_element()
+                        < 1e-3
+                })
+                .map(|g| g.transform.translation)
+        })
+    };
+    assert!(
+        step_until(&mut harness, Duration::from_secs(5), |app| shove(app)
+            .is_some()),
+        "the shove spawns its cube"
+    );
+    let cube = shove(harness.state()).expect("spawned");
+    let hips = before.pose.hips_position;
+    assert!(
+        (cube.x - hips.x).abs() < 0.3 && cube.z > hips.z + 0.1 && cube.z < hips.z + 0.7,
+        "in front of the subject ({hips}), not its twin: {cube}"
+    );
+    assert!((cube.y - chest_height).abs() < 0.35, "at the chest: {cube}");
+    let (thrown_at, _) = subject(harness.state()).expect("published");
+    let done = step_until(&mut harness, Duration::from_secs(30), |app| {
+        subject(app).is_some_and(|(t, _)| t >= thrown_at + 2.0)
+    });
+    assert!(done, "two seconds of simulation");
+    let (_, after) = subject(harness.state()).expect("published");
+    let balance = after.balance.expect("the balance is on by default");
+    let steps = balance.steps - before.balance.map_or(0, |b| b.steps);
+    eprintln!(
+        "shove: {steps} steps in 2 s, still holding: {}",
+        balance.active
+    );
+    assert!(steps >= 1, "the shove makes the avatar step");
+    harness.step();
+    assert!(
+        harness
+            .query_by_label_contains("steps taken")
+            .or_else(|| harness.query_by_label_contains("step taken"))
+            .is_some(),
+        "the panel shows the balance"
+    );
+}
+
+#[test]
+fn the_balance_checkbox_switches_the_balance_off_once_applied() {
+    let mut harness = harness("balance");
+    harness.step();
+    harness.get_by_label("Physics").click();
+    let balance = |app: &PliantApp| {
+        app.runtime().snapshot().and_then(|s| {
+            s.avatars
+                .iter()
+                .find(|a| a.slot == 0 && !a.twin)
+                .map(|a| a.balance.is_some())
+        })
+    };
+    assert!(step_until(&mut harness, Duration::from_secs(5), |app| {
+        balance(app) == Some(true)
+    }));
+    harness.step();
+    assert!(
+        harness.query_by_label_contains("balance: idle").is_some(),
+        "the live state beside the checkbox"
+    );
+    harness
+        .get_by_label("Balance (step under heavy pushes)")
+        .click();
+    harness.step();
+    assert!(harness.state().settings().avatar.sim.balance.is_none());
+    harness.get_by_label("Apply physics").click();
+    assert!(step_until(&mut harness, Duration::from_secs(10), |app| {
+        balance(app) == Some(false)
+    }));
+    harness.step();
+    assert!(harness.query_by_label("balance: off").is_some());
+    harness
+        .get_by_label("Balance (step under heavy pushes)")
+        .click();
+    harness.step();
+    assert_eq!(
+        harness.state().settings().avatar.sim.balance,
+        Some(pliant_sim::Balance::default())
+    );
 }
 
 #[test]

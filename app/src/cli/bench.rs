@@ -1,7 +1,7 @@
 //! `pliant bench sim [--json]`: whole-scene physics numbers (the micro-benches are criterion's,
 //! in `sim/benches/`).
 
-use super::output::{CliError, print_fields};
+use super::output::{CliError, print_report};
 
 /// Arguments of `pliant bench`.
 #[derive(Debug, clap::Args)]
@@ -14,8 +14,9 @@ pub struct BenchArgs {
 /// What `pliant bench` can measure.
 #[derive(Debug, clap::Subcommand)]
 pub enum BenchTarget {
-    /// The dual simulation: µs per physics step (default avatar, PLIANT, 10 s arm motion) and
-    /// the real-time factor of a 2-avatar + 100-gift scene.
+    /// The dual simulation: µs per physics step (default avatar, PLIANT, 10 s arm motion,
+    /// balance off), µs per step while the balance holds a pushed avatar beside the same
+    /// push with the balance off, and the real-time factor of a 2-avatar + 100-gift scene.
     Sim {
         /// Print JSON instead of text.
         #[arg(long)]
@@ -28,7 +29,7 @@ pub fn run(args: &BenchArgs) -> Result<(), CliError> {
     match args.target {
         BenchTarget::Sim { json } => {
             let report = pliant_eval::bench::run(&pliant_eval::bench::BenchOptions::default());
-            print_fields(&report, json)
+            print_report(&report, json)
         }
     }
 }

@@ -211,6 +211,8 @@ impl CollabSession {
                     .filter(|s| remote.touching & (1 << s) != 0)
                     .map(|s| s as usize)
                     .collect(),
+                // The host simulates it; the link does not carry the balance.
+                balance: None,
             });
         }
         avatars.sort_by_key(|a| a.slot);

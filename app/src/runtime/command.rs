@@ -90,6 +90,11 @@ pub enum Command {
     SetObjectCap(u32),
     /// Plays the falling-object scene on every avatar.
     DropObject(FallingObject),
+    /// The Scenes panel's shove: a heavy, soft cube (20 kg, 0.3 m) thrown at 4 m/s into
+    /// the subject's chest from the front, from half a metre away — a push the balance
+    /// takes by stepping. The subject is the scene's subject while a scene plays, else the
+    /// first performer's body.
+    Shove,
     /// Plays one of the paper's two-avatar scenes (§4.2) with the scripted partner in
     /// slot 1 (replaces the stage until [`Command::StopScene`]).
     PlayScene(ScenePreset),

@@ -1,15 +1,18 @@
 //! The gift director: turns throw orders (the app's button, the gift API, the falling-object
-//! scene) into timed spawns at every body, keeps the live objects under the cap, gives the
-//! gifts a scene spawns a catalogue item, and reports each hit to the API.
+//! scene, the Scenes panel's shove) into timed spawns at every body, keeps the live objects
+//! under the cap, gives the gifts a scene spawns a catalogue item, and reports each hit to
+//! the API.
 
 use std::collections::HashSet;
 use std::sync::Arc;
 
+use glam::Vec3;
 use pliant_avatar::HumanoidBone;
-use pliant_sim::{GiftCollider, GiftId, World};
+use pliant_sim::body::PartShape;
+use pliant_sim::{AvatarId, GiftCollider, GiftId, GiftSpec, World};
 
 use super::command::{Command, FallingObject};
-use super::gifts::GiftQueue;
+use super::gifts::{GiftQueue, SHOVE_MASS_KG, SHOVE_SIZE_M, shove_spec};
 use super::notice::Notices;
 use super::snapshot::GiftView;
 use super::stage::Stage;
@@ -20,6 +23,12 @@ use crate::sync::RwLockExt as _;
 
 /// Seed of the queue's side picks (`ThrowFrom::Random`), fixed so runs repeat.
 const QUEUE_SEED: u64 = 0x9e37_79b9;
+/// The bones whose body the shove aims at, the first the avatar has.
+const SHOVE_AIM: [HumanoidBone; 3] = [
+    HumanoidBone::UpperChest,
+    HumanoidBone::Chest,
+    HumanoidBone::Spine,
+];
 
 /// The gift queue and the catalogue it takes items from.
 pub(crate) struct GiftDirector {
@@ -135,16 +144,57 @@ impl GiftDirector {
     ) {
         let from = self.queue.resolve_from(from);
         for target_in_world in stage.targets(target) {
-            let live = live_gift_ids(world);
-            if let Some(oldest) = self.queue.over_cap(|id| live.contains(&id)) {
-                world.remove_gift(oldest);
-            }
             let spec = self.queue.spec_for(item, target_in_world, from);
-            match world.spawn_gift(spec) {
-                Ok(id) => self.queue.spawned(id, Arc::clone(item), trigger.clone()),
-                Err(e) => notices.error(format!("cannot spawn {}: {e}", item.name)),
+            self.spawn_one(item, trigger.clone(), spec, world, notices);
+        }
+    }
+
+    /// Spawns one body of `item` (thrown by `trigger`, if one), making room under the cap
+    /// first; returns its id.
+    fn spawn_one(
+        &mut self,
+        item: &Arc<GiftItem>,
+        trigger: Option<Arc<GiftTrigger>>,
+        spec: GiftSpec,
+        world: &mut World,
+        notices: &Notices,
+    ) -> Option<GiftId> {
+        let live = live_gift_ids(world);
+        if let Some(oldest) = self.queue.over_cap(|id| live.contains(&id)) {
+            world.remove_gift(oldest);
+        }
+        match world.spawn_gift(spec) {
+            Ok(id) => {
+                self.queue.spawned(id, Arc::clone(item), trigger);
+                Some(id)
+            }
+            Err(e) => {
+                notices.error(format!("cannot spawn {}: {e}", item.name));
+                None
             }
         }
+    }
+
+    /// The Scenes panel's shove ([`Command::Shove`]): the heavy cube thrown into `body`'s
+    /// chest from the front, aimed at where its chest is now. Returns the gift's id.
+    pub(crate) fn shove(
+        &mut self,
+        body: AvatarId,
+        world: &mut World,
+        notices: &Notices,
+    ) -> Option<GiftId> {
+        let Some((chest_in_world, forward)) = chest_and_facing(world, body) else {
+            notices.error("cannot shove: the avatar has no simulated chest".to_owned());
+            return None;
+        };
+        let item = self.item_like("box", |item| {
+            item.mass_kg = SHOVE_MASS_KG;
+            item.size_m = SHOVE_SIZE_M;
+            item.bounciness = 0.0;
+            item.name = format!("{SHOVE_MASS_KG:.0} kg shove");
+        })?;
+        let spec = shove_spec(&item, chest_in_world, forward);
+        self.spawn_one(&item, None, spec, world, notices)
     }
 
     /// The paper's falling-object scene: `kind` dropped on every head.
@@ -252,6 +302,28 @@ impl GiftDirector {
             })
             .collect()
     }
+}
+
+/// The centre of `body`'s chest (its upper chest, chest or spine body, the first it has) and
+/// the way its hips face, world.
+fn chest_and_facing(world: &World, body: AvatarId) -> Option<(Vec3, Vec3)> {
+    let shapes = world.body_shapes(body).ok()?;
+    let (bone, shape) = SHOVE_AIM
+        .iter()
+        .find_map(|&b| shapes.iter().find(|(s, _)| *s == b))?;
+    let centre_in_bone = match *shape {
+        PartShape::RoundCone { a, b, .. } => 0.5 * (a + b),
+        PartShape::Ellipsoid { center, .. } | PartShape::Box { center, .. } => center,
+    };
+    let chest_in_world = world
+        .body_pose(body, *bone)?
+        .transform_point(centre_in_bone);
+    let forward = world
+        .body_pose(body, HumanoidBone::Hips)
+        .map_or(Vec3::Z, |hips| hips.rotation * Vec3::Z);
+    chest_in_world
+        .is_finite()
+        .then_some((chest_in_world, forward))
 }
 
 fn live_gift_ids(world: &World) -> HashSet<GiftId> {

@@ -22,6 +22,14 @@ const THROW_DISTANCE_M: f32 = 2.2;
 const LIFETIME_S: f32 = 30.0;
 /// Gravity on objects (the sim's default), m/s².
 const GRAVITY: Vec3 = Vec3::new(0.0, -9.81, 0.0);
+/// The shove's cube: mass, kg.
+pub(crate) const SHOVE_MASS_KG: f32 = 20.0;
+/// The shove's cube: edge, m.
+pub(crate) const SHOVE_SIZE_M: f32 = 0.3;
+/// The shove's horizontal speed, m/s.
+const SHOVE_SPEED_M_S: f32 = 4.0;
+/// How far in front of the chest the shove starts, m.
+const SHOVE_START_M: f32 = 0.5;
 
 /// A throw waiting for its time.
 #[derive(Clone, Debug)]
@@ -233,6 +241,20 @@ pub(crate) fn ballistic_velocity(start: Vec3, target: Vec3, flight_s: f32) -> Ve
     (target - start - 0.5 * GRAVITY * t * t) / t
 }
 
+/// The shove's body: `item` (the heavy cube) starting [`SHOVE_START_M`] in front of
+/// `chest_in_world` along `forward` (where the body faces; only its horizontal part
+/// counts) and flying back at it at [`SHOVE_SPEED_M_S`], aimed so that gravity brings it
+/// in at the chest's height. It neither spins nor bounces more than its item does.
+pub(crate) fn shove_spec(item: &GiftItem, chest_in_world: Vec3, forward: Vec3) -> GiftSpec {
+    let forward = Vec3::new(forward.x, 0.0, forward.z).normalize_or(Vec3::Z);
+    let start = chest_in_world + forward * SHOVE_START_M;
+    let velocity = ballistic_velocity(start, chest_in_world, SHOVE_START_M / SHOVE_SPEED_M_S);
+    GiftSpec::new(sim_shape(item), item.mass_kg, start)
+        .with_velocity(velocity)
+        .with_material(0.5, item.bounciness.clamp(0.0, 1.0))
+        .with_lifetime(LIFETIME_S)
+}
+
 /// The sim's shape for a catalogue item.
 pub(crate) fn sim_shape(item: &GiftItem) -> GiftCollider {
     let size = if item.size_m.is_finite() {
@@ -305,6 +327,34 @@ mod tests {
         assert_eq!(spec.linear_velocity, Vec3::ZERO);
         assert_eq!(queue.resolve_from(ThrowFrom::Left), ThrowFrom::Left);
         assert_ne!(queue.resolve_from(ThrowFrom::Random), ThrowFrom::Random);
+    }
+
+    #[test]
+    fn the_shove_flies_from_half_a_metre_in_front_into_the_chest() {
+        let mut item = GiftItem::clone(&order(1, 0.0).item);
+        item.mass_kg = SHOVE_MASS_KG;
+        item.size_m = SHOVE_SIZE_M;
+        item.bounciness = 0.0;
+        let chest = Vec3::new(0.4, 1.3, -0.1);
+        // A body turned to face +X (and a forward that leans down: only its level part counts).
+        let spec = shove_spec(&item, chest, Vec3::new(2.0, -0.5, 0.0));
+        assert!((spec.position - (chest + Vec3::X * SHOVE_START_M)).length() < 1e-5);
+        assert!((spec.linear_velocity.x + SHOVE_SPEED_M_S).abs() < 1e-4);
+        assert!(spec.linear_velocity.z.abs() < 1e-6);
+        let t = SHOVE_START_M / SHOVE_SPEED_M_S;
+        let at = spec.position + spec.linear_velocity * t + 0.5 * GRAVITY * t * t;
+        assert!((at - chest).length() < 1e-4, "arrives at {at}");
+        assert_eq!(spec.mass_kg, SHOVE_MASS_KG);
+        assert_eq!(
+            spec.shape,
+            GiftCollider::Box {
+                half_extents: Vec3::splat(0.5 * SHOVE_SIZE_M)
+            }
+        );
+        assert_eq!((spec.restitution, spec.angular_velocity), (0.0, Vec3::ZERO));
+        // No facing at all: thrown from +Z, the way every avatar faces.
+        let spec = shove_spec(&item, chest, Vec3::Y);
+        assert!((spec.position - (chest + Vec3::Z * SHOVE_START_M)).length() < 1e-5);
     }
 
     #[test]

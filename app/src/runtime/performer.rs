@@ -547,6 +547,7 @@ impl Performer {
                     )
                 }),
                 touching: Vec::new(),
+                balance: world.balance_status(body.id).ok().flatten(),
             })
             .collect()
     }

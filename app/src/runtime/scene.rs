@@ -208,6 +208,11 @@ impl LiveScene {
         self.preset.scene.name()
     }
 
+    /// The subject's body (slot 0's role in the scene).
+    pub(crate) fn subject(&self) -> AvatarId {
+        self.subject
+    }
+
     /// The scene's title for names and notices.
     pub(crate) fn title(&self) -> &'static str {
         self.preset.scene.title()
@@ -321,6 +326,7 @@ impl LiveScene {
                     // The scenes report their contact through `pliant eval scenes`.
                     displacement_m: 0.0,
                     touching: Vec::new(),
+                    balance: world.balance_status(body.id).ok().flatten(),
                 }
             })
             .collect()

@@ -157,7 +157,10 @@ impl SimLoop {
         match command {
             Command::Shutdown => return ControlFlow::Break(()),
             Command::CrashForTest => panic!("crash injected by Command::CrashForTest"),
-            Command::PlayScene(_) | Command::Throw(_) | Command::Api(ApiCommand::Scene(_))
+            Command::PlayScene(_)
+            | Command::Throw(_)
+            | Command::Shove
+            | Command::Api(ApiCommand::Scene(_))
                 if self.is_guest() =>
             {
                 notices.error(
@@ -170,6 +173,7 @@ impl SimLoop {
                 notices.error("this pliant is a collab guest: throw gifts on the host".to_owned());
             }
             Command::PlayScene(preset) => self.play_scene(preset),
+            Command::Shove => self.shove(),
             Command::StopScene => self.stop_scene(),
             Command::SetVmcOutput(target) => self.vmc.set_target(target, &self.stage, notices),
             Command::StartCollab(link) => self.start_collab(link),
@@ -284,6 +288,24 @@ impl SimLoop {
                 self.relayout();
             }
         }
+    }
+
+    /// Throws the shove at the subject: the scene's while one plays, else the first
+    /// performer's body.
+    fn shove(&mut self) {
+        let subject = match &self.scene {
+            Some(scene) => Some(scene.subject()),
+            None => self.stage.lead_body().map(|b| b.id),
+        };
+        let Some(subject) = subject else {
+            self.channels
+                .notices
+                .error("cannot shove: no avatar in slot 0".to_owned());
+            return;
+        };
+        let _ = self
+            .gifts
+            .shove(subject, &mut self.world, &self.channels.notices);
     }
 
     /// Stops the preset and puts the usual stage back.

@@ -9,7 +9,7 @@ use std::time::Instant;
 use glam::Vec3;
 use pliant_avatar::{Avatar, Pose, RigidTransform};
 use pliant_input::Liveness;
-use pliant_sim::Controller;
+use pliant_sim::{BalanceStatus, Controller};
 
 use crate::api::{ActiveExpression, GiftShape};
 use crate::sync::MutexExt as _;
@@ -84,6 +84,9 @@ pub struct AvatarView {
     pub displacement_m: f32,
     /// The slots of the other avatars it touches now.
     pub touching: Vec<usize>,
+    /// What its balance layer is doing (holding after a heavy push, or idle, and the steps
+    /// taken); `None` when it has none (switched off, no legs, or simulated elsewhere).
+    pub balance: Option<BalanceStatus>,
 }
 
 /// One live gift object.

@@ -266,7 +266,9 @@ pub struct AvatarSettings {
     pub source: SourceSetting,
     /// Its controller.
     pub controller: Controller,
-    /// Physics parameters (k_stiff included).
+    /// Physics parameters (k_stiff included); a mechanism switched off is written as
+    /// `balance = false` (see `sim_switches.rs`).
+    #[serde(with = "super::sim_switches")]
     pub sim: SimConfig,
     /// Take k_stiff from the input's trigger when it has one.
     pub k_from_trigger: bool,

@@ -3,7 +3,7 @@
 //! gigabytes) is clamped into it, or a non-finite one reset to its default, with a notice
 //! naming the key. The file itself is never rewritten here.
 
-use pliant_sim::{GainRule, RootGains, SimConfig};
+use pliant_sim::{Balance, GainRule, RootGains, SimConfig};
 
 use super::schema::{AvatarSettings, Settings};
 use crate::api::{ApiConfig, K_STIFF_RANGE, RateLimit};
@@ -147,6 +147,38 @@ impl Checker {
         );
     }
 
+    fn balance(&mut self, key: &str, balance: &mut Balance) {
+        let d = Balance::default();
+        let checks: [(&str, &mut f32, f32, f32, f32); 6] = [
+            ("trigger_m", &mut balance.trigger_m, 0.001, 1.0, d.trigger_m),
+            (
+                "root_frequency",
+                &mut balance.root_frequency,
+                0.5,
+                50.0,
+                d.root_frequency,
+            ),
+            (
+                "step_threshold",
+                &mut balance.step_threshold,
+                0.01,
+                2.0,
+                d.step_threshold,
+            ),
+            ("settle_m", &mut balance.settle_m, 0.0, 0.5, d.settle_m),
+            ("swing_s", &mut balance.swing_s, 0.05, 2.0, d.swing_s),
+            ("lift", &mut balance.lift, 0.0, 0.5, d.lift),
+        ];
+        for (name, value, lo, hi, default) in checks {
+            self.f32(&format!("{key}.{name}"), value, lo, hi, default);
+        }
+        self.root(
+            &format!("{key}.foot_gains"),
+            &mut balance.foot_gains,
+            d.foot_gains,
+        );
+    }
+
     fn sim(&mut self, key: &str, sim: &mut SimConfig) {
         let d = SimConfig::default();
         self.f32(
@@ -177,6 +209,9 @@ impl Checker {
             (sim.foot_pinning.as_mut(), d.foot_pinning.or(Some(d.root)))
         {
             self.root(&format!("{key}.foot_pinning"), pin, default);
+        }
+        if let Some(balance) = sim.balance.as_mut() {
+            self.balance(&format!("{key}.balance"), balance);
         }
         self.f32(
             &format!("{key}.tracking_gain_factor"),
@@ -279,5 +314,58 @@ mod tests {
         assert_eq!(s.sim_rate_hz, Settings::default().sim_rate_hz);
         assert_eq!(s.avatar.sim.k_stiff, 9.0);
         assert_eq!(notices.len(), 6, "{notices:?}");
+    }
+
+    #[test]
+    fn bad_balance_values_are_clamped_or_reset_and_named() {
+        let mut s = Settings::default();
+        let balance = s.avatar.sim.balance.as_mut().expect("on by default");
+        balance.trigger_m = f32::NAN;
+        balance.swing_s = 0.0;
+        balance.root_frequency = 1e9;
+        balance.lift = -1.0;
+        balance.foot_gains.linear_p = f32::INFINITY;
+        let (s, notices) = validated(s);
+        let d = Balance::default();
+        let balance = s.avatar.sim.balance.expect("kept on");
+        assert_eq!(
+            balance.trigger_m, d.trigger_m,
+            "NaN falls back to the default"
+        );
+        assert_eq!(balance.swing_s, 0.05);
+        assert_eq!(balance.root_frequency, 50.0);
+        assert_eq!(balance.lift, 0.0);
+        assert_eq!(balance.foot_gains.linear_p, d.foot_gains.linear_p);
+        assert_eq!(
+            (balance.step_threshold, balance.settle_m),
+            (d.step_threshold, d.settle_m)
+        );
+        assert_eq!(notices.len(), 5, "{notices:?}");
+        for key in [
+            "trigger_m",
+            "swing_s",
+            "root_frequency",
+            "lift",
+            "foot_gains.linear_p",
+        ] {
+            let key = format!("avatar.sim.balance.{key}");
+            assert!(
+                notices.iter().any(|n| n.contains(&key)),
+                "{key}: {notices:?}"
+            );
+        }
+        // Off stays off; a partial table in the file fills in the rest.
+        let mut off = Settings::default();
+        off.avatar.sim.balance = None;
+        let (off, notices) = validated(off);
+        assert!(off.avatar.sim.balance.is_none() && notices.is_empty());
+        let sim: SimConfig =
+            toml::from_str("[balance]\nswing_s = 99.0\n").expect("a partial balance parses");
+        let mut s = Settings::default();
+        s.avatar.sim = sim;
+        let (s, notices) = validated(s);
+        let balance = s.avatar.sim.balance.expect("on");
+        assert_eq!((balance.swing_s, balance.trigger_m), (2.0, d.trigger_m));
+        assert_eq!(notices.len(), 1, "{notices:?}");
     }
 }

@@ -68,6 +68,28 @@ pub fn slot_title(slot: usize) -> &'static str {
     }
 }
 
+/// The balance layer's live state in a few words: `balance: idle, 2 steps taken`,
+/// `balance: holding, left foot stepping, 3 steps taken`, `balance: off`.
+pub fn balance_label(status: Option<&pliant_sim::BalanceStatus>) -> String {
+    let Some(status) = status else {
+        return "balance: off".to_owned();
+    };
+    let steps = match status.steps {
+        1 => "1 step taken".to_owned(),
+        n => format!("{n} steps taken"),
+    };
+    if !status.active {
+        return format!("balance: idle, {steps}");
+    }
+    let stepping = status
+        .feet
+        .iter()
+        .zip(["left", "right"])
+        .find(|(foot, _)| !foot.planted)
+        .map_or(String::new(), |(_, side)| format!(", {side} foot stepping"));
+    format!("balance: holding{stepping}, {steps}")
+}
+
 /// The controller's name as the paper writes it.
 pub fn method_label(controller: pliant_sim::Controller) -> &'static str {
     match controller {
@@ -75,5 +97,45 @@ pub fn method_label(controller: pliant_sim::Controller) -> &'static str {
         pliant_sim::Controller::PdWeak => "PD-WEAK",
         pliant_sim::Controller::PdStrong => "PD-STRONG",
         pliant_sim::Controller::Pliant => "PLIANT",
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use glam::Vec3;
+    use pliant_avatar::HumanoidBone;
+    use pliant_sim::{BalanceStatus, FootStatus};
+
+    use super::balance_label;
+
+    #[test]
+    fn the_balance_label_says_idle_holding_and_which_foot_steps() {
+        let foot = |bone, planted| FootStatus {
+            bone,
+            planted,
+            goal: Vec3::ZERO,
+        };
+        let mut status = BalanceStatus {
+            active: false,
+            steps: 1,
+            feet: [
+                foot(HumanoidBone::LeftFoot, false),
+                foot(HumanoidBone::RightFoot, false),
+            ],
+        };
+        assert_eq!(balance_label(None), "balance: off");
+        assert_eq!(balance_label(Some(&status)), "balance: idle, 1 step taken");
+        status.active = true;
+        status.steps = 3;
+        status.feet[0].planted = true;
+        assert_eq!(
+            balance_label(Some(&status)),
+            "balance: holding, right foot stepping, 3 steps taken"
+        );
+        status.feet[1].planted = true;
+        assert_eq!(
+            balance_label(Some(&status)),
+            "balance: holding, 3 steps taken"
+        );
     }
 }

@@ -16,7 +16,7 @@ mod stats;
 
 pub use avatar::AvatarPanel;
 pub use collab::CollabPanel;
-pub use context::{PanelCx, method_label, slot_title};
+pub use context::{PanelCx, balance_label, method_label, slot_title};
 pub use feedback::{contact_indicator_ui, feedback_ui};
 pub use gifts::GiftsPanel;
 pub use input::InputPanel;

@@ -1,9 +1,10 @@
 //! Physics panel, per performer: controller, k_stiff with the live trigger value, total
-//! mass, P_ratio, advanced gains, foot pinning; and the paper's falling-object scene.
+//! mass, P_ratio, the balance under heavy pushes with its live state, advanced gains, foot
+//! pinning; and the paper's falling-object scene.
 
-use pliant_sim::{Controller, RootGains};
+use pliant_sim::{Balance, Controller, RootGains};
 
-use super::context::{PanelCx, method_label, slot_title};
+use super::context::{PanelCx, balance_label, method_label, slot_title};
 use crate::api::K_STIFF_RANGE;
 use crate::runtime::{Command, FallingObject};
 
@@ -56,6 +57,8 @@ fn slot_ui(ui: &mut egui::Ui, cx: &mut PanelCx<'_>, slot: usize) {
     let (live_k, trigger, mass) = cx.avatar_view(slot).map_or((None, None, None), |v| {
         (Some(v.k_stiff), v.trigger, Some(v.total_mass_kg))
     });
+    // `None`: nothing simulated to report on; `Some(None)`: the body has no balance.
+    let live_balance = cx.avatar_view(slot).map(|v| v.balance.clone());
     let Some(settings) = (if slot == 0 {
         Some(&mut cx.settings.avatar)
     } else {
@@ -111,6 +114,24 @@ fn slot_ui(ui: &mut egui::Ui, cx: &mut PanelCx<'_>, slot: usize) {
                 .text("P_ratio"),
         )
         .changed();
+    ui.horizontal(|ui| {
+        let mut balance = sim.balance.is_some();
+        if ui
+            .checkbox(&mut balance, "Balance (step under heavy pushes)")
+            .on_hover_text(
+                "A push that would move the hips more than a few centimetres makes the \
+                 root compliant, holds the feet and lets the avatar step, then brings it \
+                 back (PLIANT only)",
+            )
+            .changed()
+        {
+            sim.balance = balance.then(Balance::default);
+            changed = true;
+        }
+        if let Some(live) = &live_balance {
+            ui.label(balance_label(live.as_ref()));
+        }
+    });
     ui.collapsing("Advanced gains", |ui| {
         changed |= ui
             .add(

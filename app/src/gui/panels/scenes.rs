@@ -1,9 +1,10 @@
 //! Scenes panel: the paper's §4.2 scenes as presets, played live with the scripted partner
-//! in slot 1 and, in slot 0, either the scene's own script or the performer's motion.
+//! in slot 1 and, in slot 0, either the scene's own script or the performer's motion; and
+//! the shove, a heavy push into the subject's chest that the balance takes by stepping.
 
 use pliant_scenes::SceneId;
 
-use super::context::PanelCx;
+use super::context::{PanelCx, balance_label};
 use crate::runtime::{Command, ScenePreset, SubjectMotion};
 
 /// The Scenes panel.
@@ -94,5 +95,22 @@ impl ScenesPanel {
             self.playing = None;
             cx.send(Command::StopScene);
         }
+        ui.separator();
+        ui.heading("Push");
+        ui.horizontal_wrapped(|ui| {
+            if ui
+                .button("Shove")
+                .on_hover_text(
+                    "A 20 kg soft cube thrown at 4 m/s into the first performer's chest \
+                     from the front",
+                )
+                .clicked()
+            {
+                cx.send(Command::Shove);
+            }
+            if let Some(view) = cx.avatar_view(0) {
+                ui.label(balance_label(view.balance.as_ref()));
+            }
+        });
     }
 }
