@@ -1,8 +1,10 @@
 //! `pliant eval report --out DIR`: every figure and summary the documentation shows, from
 //! one command — the tracking sweep on every method (`tracking.png`, `tracking_<method>.csv`,
 //! `tracking.json`), the hit test on every method × 10 and 1 kg × k_stiff 1 and 9
-//! (`hit.png`, `hit.csv`, `hit.json`) and the pull, brush-away and hug scenes with their
-//! contact sheets (`scene_<label>.png`, `scene_<label>.csv`, `scenes.json`).
+//! (`hit.png`, `hit.csv`, `hit.json`), the pull, brush-away and hug scenes with their
+//! contact sheets (`scene_<label>.png`, `scene_<label>.csv`, `scenes.json`) and the balance
+//! pushes (`balance.json` for 1, 10, 20 and 40 kg from every side; the 40 kg pushes' contact
+//! sheets and CSVs, `balance_<side>_40kg.png|csv`).
 //!
 //! Each part's settings are one function here ([`tracking_options`], [`hit_options`],
 //! [`scenes_options`]), so a test can rerun the fast parts and compare them with the
@@ -15,6 +17,7 @@ use pliant_avatar::Avatar;
 use serde::Serialize;
 
 use crate::avatar_ref::EvalAvatar;
+use crate::balance::{self, BalanceOptions, BalanceReport};
 use crate::error::EvalError;
 use crate::hit::{self, HitOptions, HitReport};
 use crate::scenes::{self, SceneId, ScenesOptions, ScenesReport};
@@ -24,6 +27,8 @@ use crate::tracking::{self, TrackingOptions, TrackingReport};
 pub const TRACKING_JSON: &str = "tracking.json";
 /// The JSON file of the hit part.
 pub const HIT_JSON: &str = "hit.json";
+/// The balance summary's file name.
+pub const BALANCE_JSON: &str = "balance.json";
 /// The scenes whose contact sheets the documentation shows.
 pub const SCENES: [SceneId; 3] = [SceneId::Pull, SceneId::BrushAway, SceneId::Hug];
 
@@ -58,6 +63,13 @@ pub fn scenes_options<'a>(
     options
 }
 
+/// The balance part: 1, 10, 20 and 40 kg from every side at k_stiff 1.
+pub fn balance_options<'a>(avatar: EvalAvatar<'a>, out_dir: Option<&Path>) -> BalanceOptions<'a> {
+    let mut options = BalanceOptions::new(avatar);
+    options.out_dir = out_dir.map(Path::to_path_buf);
+    options
+}
+
 /// What `pliant eval report` produced.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Report {
@@ -67,6 +79,8 @@ pub struct Report {
     pub hit: HitReport,
     /// The scenes part.
     pub scenes: ScenesReport,
+    /// The balance part.
+    pub balance: BalanceReport,
     /// Every file written, in order.
     pub files: Vec<PathBuf>,
 }
@@ -90,10 +104,19 @@ pub fn run(avatar: EvalAvatar<'_>, model: &Avatar, out_dir: &Path) -> Result<Rep
     let scenes = scenes::run(&scenes_options(avatar, model, out_dir))?;
     files.extend(scenes.files.iter().cloned());
     files.push(out_dir.join("scenes.json"));
+
+    let balance = balance::run(&balance_options(avatar, None))?;
+    let path = out_dir.join(BALANCE_JSON);
+    crate::write_json(&path, &balance)?;
+    files.push(path);
+    let mut heaviest = balance_options(avatar, Some(out_dir));
+    heaviest.masses_kg = vec![40.0];
+    files.extend(balance::run(&heaviest)?.files);
     Ok(Report {
         tracking,
         hit,
         scenes,
+        balance,
         files,
     })
 }
@@ -106,6 +129,8 @@ impl fmt::Display for Report {
         write_indented(f, &without_files(&self.hit.to_string()))?;
         writeln!(f, "scenes")?;
         write_indented(f, &without_files(&self.scenes.to_string()))?;
+        writeln!(f, "balance")?;
+        write_indented(f, &without_files(&self.balance.to_string()))?;
         for file in &self.files {
             writeln!(f, "wrote {}", file.display())?;
         }

@@ -105,3 +105,18 @@ fn committed_tracking_and_hit_json_match_a_fresh_run() {
     }
     assert_same(report::HIT_JSON, &fresh, &old);
 }
+
+#[test]
+fn committed_balance_json_matches_a_fresh_run() {
+    let avatar = pliant_avatar::Avatar::builtin_default().expect("built-in avatar");
+    let vertices = avatar.rest_vertices_by_bone();
+    let eval_avatar = EvalAvatar::new(&avatar.skeleton, Some(vertices.as_slice()));
+    let balance = pliant_eval::balance::run(&report::balance_options(eval_avatar, None))
+        .expect("balance runs");
+    let fresh = serde_json::to_value(&balance).expect("json");
+    assert_same(
+        report::BALANCE_JSON,
+        &fresh,
+        &committed(report::BALANCE_JSON),
+    );
+}
