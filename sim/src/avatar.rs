@@ -6,7 +6,7 @@ use pliant_avatar::{HumanoidBone, Pose, PoseVelocity, RigidTransform, Skeleton};
 use rapier3d::prelude::{ImpulseJointHandle, PhysicsWorld};
 
 use crate::articulated::MomentumDefect;
-use crate::balance::{BalanceState, BalanceStatus, Plan};
+use crate::balance::{BalanceRig, BalanceStatus, Plan};
 use crate::body::gains::{PdGains, gains_for, tracking_gains};
 use crate::body::{BodyModel, PartShape};
 use crate::config::{Controller, SimConfig};
@@ -19,9 +19,6 @@ use crate::rig::{ColliderSetup, Rig};
 use crate::robustness::{TargetOutcome, is_blown_up, sanitize_target};
 use crate::target::{TargetSample, TargetTrack, blend_pose, mean_velocity};
 use crate::tracking::{TrackingSim, tracking_root};
-
-/// The most a balance foot pin exerts, in the body's weights (see [`pin::insert`]).
-const FOOT_FORCE_BODY_WEIGHTS: f32 = 3.0;
 
 /// Counters of one avatar's input and recovery events.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -63,15 +60,8 @@ pub(crate) struct AvatarSim {
     goal_end: Pose,
     end_velocity: PoseVelocity,
     pins: Vec<(usize, ImpulseJointHandle)>,
-    /// The balance layer (with its foot pins, off while it is idle); `None` without
-    /// [`SimConfig::balance`] or legs.
-    balance: Option<(BalanceState, Vec<(usize, ImpulseJointHandle)>)>,
-    /// Impulse gifts gave the body in the last step, N·s (what the balance answers).
-    push: Vec3,
-    /// Per balance foot pin: whether a gift touched the foot or its shank in the last step.
-    /// Such a foot is not held (a foot pinned under a fallen weight, or against a gift lying
-    /// by it, would be squeezed out at speed): the gift moves it, as without the balance.
-    feet_touched: Vec<bool>,
+    /// The balance layer; `None` without [`SimConfig::balance`] or legs.
+    balance: Option<BalanceRig>,
     reflex: ReflexState,
     /// The trunk's parts (spine to head, and the shoulders): what the load reflex watches
     /// and stiffens.
@@ -137,22 +127,7 @@ impl AvatarSim {
         }
         let balance = config
             .balance
-            .and_then(|b| Some((b, BalanceState::new(&model)?)))
-            .map(|(b, state)| {
-                let pins = state
-                    .feet()
-                    .into_iter()
-                    .map(|k| {
-                        // A foot carries the body: a few times its weight at most.
-                        let cap = FOOT_FORCE_BODY_WEIGHTS * 9.81 * model.total_mass();
-                        let joint =
-                            pin::insert(main, &rig, k, transforms[k], b.foot_gains, Some(cap));
-                        pin::set_enabled(main, joint, false);
-                        (k, joint)
-                    })
-                    .collect();
-                (state, pins)
-            });
+            .and_then(|b| BalanceRig::new(main, &rig, &model, &transforms, b));
         let track = TargetTrack::new(
             TargetSample {
                 time: now,
@@ -188,8 +163,6 @@ impl AvatarSim {
             end_velocity: PoseVelocity::default(),
             pins,
             balance,
-            push: Vec3::ZERO,
-            feet_touched: Vec::new(),
             reflex: ReflexState::default(),
             trunk,
             reflex_allowed: true,
@@ -413,83 +386,52 @@ impl AvatarSim {
                         }
                     }
                 }
-                self.drive_balance_pins(main, plan.as_ref());
+                if let Some(balance) = &self.balance {
+                    balance.drive_pins(main, plan.as_ref());
+                }
             }
         }
     }
 
     /// The balance's plan for this step (rewriting `goal`), or `None` while it is idle.
     fn plan_balance(&mut self, main: &PhysicsWorld, goal: &mut Pose, dt: f32) -> Option<Plan> {
-        let push = std::mem::take(&mut self.push);
-        let config = self.config.balance?;
-        let (state, _) = self.balance.as_mut()?;
-        if self.controller != Controller::Pliant {
-            state.let_go();
-            return None;
-        }
-        let hips = self.rig.joint_state(main, &self.model, 0)?;
-        let feet = state.feet().map(|k| self.current[k]);
-        state.plan(
-            &config,
+        let pliant = self.controller == Controller::Pliant;
+        self.balance.as_mut()?.plan(
+            main,
+            &self.rig,
             &self.model,
-            &self.goal_end,
-            goal,
-            hips,
-            feet,
-            [0, 1].map(|i| self.feet_touched.get(i).copied().unwrap_or(false)),
-            push,
+            &self.current,
+            (&self.goal_end, goal),
+            pliant,
             self.k_stiff,
             dt,
         )
     }
 
-    /// Holds the feet where the balance's plan says, or frees them while it is idle.
-    fn drive_balance_pins(&self, main: &mut PhysicsWorld, plan: Option<&Plan>) {
-        let (Some(config), Some((_, pins))) = (self.config.balance, &self.balance) else {
-            return;
-        };
-        for (i, &(k, joint)) in pins.iter().enumerate() {
-            let touched = self.feet_touched.get(i).copied().unwrap_or(false);
-            let foot = plan
-                .filter(|_| !touched)
-                .and_then(|p| p.feet.iter().find(|f| f.0 == k));
-            pin::set_enabled(main, joint, foot.is_some());
-            if let Some(&(_, goal, velocity)) = foot {
-                pin::drive(main, joint, goal, velocity, config.foot_gains);
-            }
-        }
-    }
-
     /// Stops the balance at once and frees the feet (a reset, a controller switch).
     fn let_go_balance(&mut self, main: &mut PhysicsWorld) {
-        if let Some((state, _)) = &mut self.balance {
-            state.let_go();
+        if let Some(balance) = &mut self.balance {
+            balance.let_go(main);
         }
-        self.drive_balance_pins(main, None);
     }
 
     /// Tells the balance which parts gifts touched in the last step (`touched(part)`).
     pub fn set_gift_touch(&mut self, touched: impl Fn(usize) -> bool) {
-        self.feet_touched.clear();
-        if let Some((_, pins)) = &self.balance {
-            for &(k, _) in pins {
-                let shank = self.model.parts()[k].parent;
-                self.feet_touched
-                    .push(touched(k) || shank.is_some_and(&touched));
-            }
+        if let Some(balance) = &mut self.balance {
+            balance.set_gift_touch(&self.model, touched);
         }
     }
 
     /// Adds an impulse gifts gave the body (N·s, world) for the balance to answer.
     pub fn add_push(&mut self, impulse: Vec3) {
-        if impulse.is_finite() {
-            self.push += impulse;
+        if let Some(balance) = &mut self.balance {
+            balance.add_push(impulse);
         }
     }
 
     /// What the balance layer is doing; `None` without one.
     pub fn balance_status(&self) -> Option<BalanceStatus> {
-        self.balance.as_ref().map(|(s, _)| s.status(&self.model))
+        self.balance.as_ref().map(|b| b.status(&self.model))
     }
 
     /// Tells the avatar what touched its body in the last step: a gift (pressing with at

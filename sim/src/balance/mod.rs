@@ -18,6 +18,7 @@
 //!
 //! Free of pushes the layer is idle and the goal is the input, bit for bit.
 
+mod held;
 mod leg;
 
 use glam::{Quat, Vec3};
@@ -27,6 +28,7 @@ use serde::Serialize;
 use crate::body::BodyModel;
 use crate::config::Balance;
 use crate::kinematics::DriveTargets;
+pub use held::BalanceRig;
 use leg::Leg;
 
 /// The leg length (hip to ankle, m) [`Balance::root_frequency`] is given for.
