@@ -47,3 +47,18 @@ pub fn aim_point(
         bone_pose(world, id, bone)?.transform_point(shape_centre(&shape)),
     ))
 }
+
+/// The first hit of `gift` on avatar `id` among the world's pending hit events (drained):
+/// (seconds after `since`, the bone it struck).
+pub fn first_hit(
+    world: &mut World,
+    id: AvatarId,
+    gift: pliant_sim::GiftId,
+    since: f64,
+) -> Option<(f64, HumanoidBone)> {
+    world
+        .drain_hit_events()
+        .into_iter()
+        .find(|h| h.gift == gift && h.avatar == id)
+        .map(|h| ((h.time_s - since).max(0.0), h.bone))
+}

@@ -5,7 +5,7 @@ use pliant_avatar::{HumanoidBone, PoseVelocity};
 use pliant_sim::GiftSpec;
 
 use super::{BalanceOptions, BalanceRun, PushDirection};
-use crate::body::{aim_point, bone_pose};
+use crate::body::{aim_point, bone_pose, first_hit};
 use crate::error::EvalError;
 use crate::warmup;
 
@@ -107,13 +107,8 @@ pub fn record(
         world.set_live_target(id, &pose, &still);
         world.step();
         let t = world.time() - launched_at;
-        if impact.is_none()
-            && let Some(hit) = world
-                .drain_hit_events()
-                .into_iter()
-                .find(|h| h.gift == gift && h.avatar == id)
-        {
-            impact = Some(((hit.time_s - launched_at).max(0.0), hit.bone));
+        if impact.is_none() {
+            impact = first_hit(&mut world, id, gift, launched_at);
         }
         if impact.is_some_and(|(at, _)| t >= at + CUBE_KEPT_S) {
             world.remove_gift(gift);

@@ -6,7 +6,7 @@ use pliant_sim::body::PartShape;
 use pliant_sim::{Controller, GiftSpec};
 
 use super::{HitOptions, HitRun};
-use crate::body::{bone_pose, shape_centre};
+use crate::body::{bone_pose, first_hit, shape_centre};
 use crate::error::EvalError;
 use crate::warmup;
 
@@ -101,13 +101,8 @@ pub fn record(
         world.set_live_target(id, &pose, &still);
         world.step();
         let since = world.time() - launched_at;
-        if impact.is_none()
-            && let Some(hit) = world
-                .drain_hit_events()
-                .into_iter()
-                .find(|h| h.gift == gift && h.avatar == id)
-        {
-            impact = Some(((hit.time_s - launched_at).max(0.0), hit.bone));
+        if impact.is_none() {
+            impact = first_hit(&mut world, id, gift, launched_at);
         }
         let head = bone_pose(&world, id, HumanoidBone::Head)?.transform_point(head_centre);
         let cube_v = world
